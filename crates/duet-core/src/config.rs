@@ -1,0 +1,296 @@
+//! The configuration tree. `Config::default()` is the `paper` preset (docs/model.md).
+//!
+//! Every field is declared once, with its unit, its origin (`paper` when the paper states it,
+//! `chosen` when the paper is silent) and its meaning; `Config::schema()` lists them so that the
+//! Python side can print a fully commented configuration without repeating any of it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+
+/// One documented configuration field, as listed by [`Config::schema`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FieldDoc {
+    pub section: &'static str,
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub origin: &'static str,
+    pub doc: &'static str,
+}
+
+macro_rules! config_section {
+    (
+        $(#[$meta:meta])*
+        $section:literal => pub struct $name:ident {
+            $( $field:ident : $ty:ty = $default:expr, $unit:literal, $origin:literal, $doc:literal; )*
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct $name {
+            $( #[doc = $doc] pub $field: $ty, )*
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self { $( $field: $default, )* }
+            }
+        }
+
+        impl $name {
+            pub const FIELDS: &'static [FieldDoc] = &[
+                $( FieldDoc { section: $section, name: stringify!($field), unit: $unit,
+                              origin: $origin, doc: $doc }, )*
+            ];
+        }
+    };
+}
+
+config_section! {
+    /// The rectangular arena, its lights and its painted floor zones (MODEL 1).
+    "arena" => pub struct ArenaConfig {
+        width: f64 = 50.0, "cm", "paper",
+            "Extent of the arena along x (the side the door spans).";
+        length: f64 = 120.0, "cm", "paper",
+            "Extent of the arena along y; the door divides it into a lower (y < 0) and an upper (y > 0) side.";
+        side_light_y: f64 = 60.0, "cm", "chosen",
+            "L1 stands at (0, -side_light_y) and L2 at (0, +side_light_y); L3 is above the pivot at (0, 0).";
+        zone_radius: f64 = 15.0, "cm", "paper",
+            "Floor within this distance of L1 or L2 is painted grey or black; the rest is white.";
+    }
+}
+
+config_section! {
+    /// The revolving door: a bar pivoting about the arena's centre (MODEL 2).
+    "door" => pub struct DoorConfig {
+        half_length: f64 = 24.0, "cm", "chosen",
+            "Distance from the pivot to each tip of the bar (leaves a gap too narrow for a robot at the walls).";
+        half_thickness: f64 = 0.5, "cm", "chosen",
+            "Half the thickness of the bar.";
+        max_angle_deg: f64 = 90.0, "deg", "paper",
+            "The door stops once it has turned this far from horizontal.";
+        touch_margin: f64 = 0.1, "cm", "chosen",
+            "A robot touches the bar when its body is within this distance of the bar's surface.";
+        min_lever: f64 = 1.0, "cm", "chosen",
+            "Smallest lever arm used when converting a push into a rotation (avoids dividing by ~0 at the pivot).";
+        sweep_halvings: u32 = 8, "", "chosen",
+            "How many times a rotation step that would sweep the bar into a robot is halved before it is dropped.";
+    }
+}
+
+config_section! {
+    /// The two s-bots: cylinders with a differential drive (MODEL 3.1-3.2).
+    "robot" => pub struct RobotConfig {
+        radius: f64 = 5.8, "cm", "paper",
+            "Radius of each robot's cylindrical body.";
+        wheel_separation: f64 = 9.0, "cm", "chosen",
+            "Distance between the two driving wheels.";
+        max_wheel_speed: f64 = 6.5, "cm/s", "paper",
+            "Commanded wheel speeds are clipped to [-max, +max].";
+    }
+}
+
+config_section! {
+    /// Infrared and ambient-light sensor geometry (MODEL 3.3).
+    "sensors" => pub struct SensorConfig {
+        ir_range: f64 = 10.0, "cm", "chosen",
+            "An IR ray reads 1 at the body's surface, falling linearly to 0 at this distance beyond it.";
+        ir_angles_deg: [f64; 5] = [90.0, 45.0, 0.0, -45.0, -90.0], "deg", "chosen",
+            "Directions of IR1..IR5 relative to the heading (positive = left).";
+        light_angles_deg: [f64; 2] = [45.0, -45.0], "deg", "chosen",
+            "Directions of AL1 (left) and AL2 (right) relative to the heading.";
+        light_range: f64 = 130.0, "cm", "chosen",
+            "A lit, visible light contributes (1 - distance / light_range) times the cosine of its bearing.";
+    }
+}
+
+config_section! {
+    /// Multiplicative uniform noise: a value x becomes x (1 + u), u uniform in [-a, a] (MODEL 3.4).
+    "noise" => pub struct NoiseConfig {
+        enabled: bool = true, "", "paper",
+            "Switches every noise source below on or off.";
+        ir: f64 = 0.1, "fraction", "paper",
+            "Amplitude on each IR reading.";
+        light: f64 = 0.1, "fraction", "paper",
+            "Amplitude on each ambient-light reading.";
+        motor: f64 = 0.1, "fraction", "paper",
+            "Amplitude on each commanded wheel speed.";
+        position: f64 = 0.1, "fraction", "paper",
+            "Amplitude on each cycle's displacement and, separately, on its heading change.";
+    }
+}
+
+config_section! {
+    /// Timing, zones, success and start placement of a trial (MODEL 5.1-5.5).
+    "trial" => pub struct TrialConfig {
+        dt: f64 = 0.1, "s", "paper",
+            "Duration of one simulation cycle (also the controllers' Euler step).";
+        max_cycles: u32 = 900, "cycles", "paper",
+            "A trial that has not ended by then is a timeout.";
+        zone_cycles: u32 = 60, "cycles", "paper",
+            "Unbroken stay on the painted zone that completes a robot's phase 1 (6 s).";
+        success_distance: f64 = 24.0, "cm", "paper",
+            "Success needs both robots in the side opposite their start, each at least this far from L3.";
+        place_x_max: f64 = 15.0, "cm", "chosen",
+            "Placement draws x uniformly in [-place_x_max, place_x_max].";
+        place_y_min: f64 = 12.0, "cm", "chosen",
+            "Placement draws |y| uniformly in [place_y_min, place_y_max], one robot per side.";
+        place_y_max: f64 = 20.0, "cm", "chosen",
+            "See place_y_min.";
+    }
+}
+
+/// The whole model. `Default` is the paper preset.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    pub arena: ArenaConfig,
+    pub door: DoorConfig,
+    pub robot: RobotConfig,
+    pub sensors: SensorConfig,
+    pub noise: NoiseConfig,
+    pub trial: TrialConfig,
+}
+
+fn positive(section: &str, name: &str, value: f64) -> Result<(), Error> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(format!("{section}.{name}"), value, "a finite number > 0"))
+    }
+}
+
+fn fraction(section: &str, name: &str, value: f64) -> Result<(), Error> {
+    if (0.0..=1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(Error::invalid(format!("{section}.{name}"), value, "a number in [0, 1]"))
+    }
+}
+
+impl Config {
+    /// Every field of every section, in declaration order.
+    pub fn schema() -> Vec<FieldDoc> {
+        [
+            ArenaConfig::FIELDS,
+            DoorConfig::FIELDS,
+            RobotConfig::FIELDS,
+            SensorConfig::FIELDS,
+            NoiseConfig::FIELDS,
+            TrialConfig::FIELDS,
+        ]
+        .concat()
+    }
+
+    /// Parses a JSON document (missing fields take their defaults) and validates it.
+    pub fn from_json(text: &str) -> Result<Config, Error> {
+        let config: Config = serde_json::from_str(text).map_err(|e| Error::Config(e.to_string()))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("a Config always serialises")
+    }
+
+    /// Checks every constraint the simulation relies on; the message names the bad field.
+    pub fn validate(&self) -> Result<(), Error> {
+        let a = &self.arena;
+        positive("arena", "width", a.width)?;
+        positive("arena", "length", a.length)?;
+        positive("arena", "zone_radius", a.zone_radius)?;
+        positive("arena", "side_light_y", a.side_light_y)?;
+        let d = &self.door;
+        positive("door", "half_length", d.half_length)?;
+        positive("door", "half_thickness", d.half_thickness)?;
+        positive("door", "min_lever", d.min_lever)?;
+        if !(d.touch_margin.is_finite() && d.touch_margin >= 0.0) {
+            return Err(Error::invalid("door.touch_margin", d.touch_margin, "a finite number >= 0"));
+        }
+        if !(d.max_angle_deg > 0.0 && d.max_angle_deg <= 90.0) {
+            return Err(Error::invalid("door.max_angle_deg", d.max_angle_deg, "a number in (0, 90]"));
+        }
+        if d.half_length >= a.width / 2.0 + a.length / 2.0 {
+            return Err(Error::invalid("door.half_length", d.half_length, "a bar that fits in the arena"));
+        }
+        let r = &self.robot;
+        positive("robot", "radius", r.radius)?;
+        positive("robot", "wheel_separation", r.wheel_separation)?;
+        positive("robot", "max_wheel_speed", r.max_wheel_speed)?;
+        let s = &self.sensors;
+        positive("sensors", "ir_range", s.ir_range)?;
+        positive("sensors", "light_range", s.light_range)?;
+        for (name, angles) in [("ir_angles_deg", &s.ir_angles_deg[..]), ("light_angles_deg", &s.light_angles_deg[..])] {
+            if let Some(bad) = angles.iter().find(|x| !x.is_finite()) {
+                return Err(Error::invalid(format!("sensors.{name}"), *bad, "finite angles in degrees"));
+            }
+        }
+        let n = &self.noise;
+        fraction("noise", "ir", n.ir)?;
+        fraction("noise", "light", n.light)?;
+        fraction("noise", "motor", n.motor)?;
+        fraction("noise", "position", n.position)?;
+        let t = &self.trial;
+        positive("trial", "dt", t.dt)?;
+        if t.max_cycles == 0 {
+            return Err(Error::invalid("trial.max_cycles", 0.0, "an integer >= 1"));
+        }
+        positive("trial", "success_distance", t.success_distance)?;
+        if !(t.place_x_max >= 0.0 && t.place_x_max + r.radius < a.width / 2.0) {
+            return Err(Error::invalid("trial.place_x_max", t.place_x_max, "a range that keeps robots off the side walls"));
+        }
+        let clearance = d.half_thickness + r.radius;
+        if !(t.place_y_min >= clearance && t.place_y_min <= t.place_y_max) {
+            return Err(Error::invalid(
+                "trial.place_y_min",
+                t.place_y_min,
+                &format!("a number in [{clearance}, place_y_max] (clear of the door)"),
+            ));
+        }
+        if t.place_y_max + r.radius >= a.length / 2.0 {
+            return Err(Error::invalid("trial.place_y_max", t.place_y_max, "a range that keeps robots off the end walls"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_valid_and_round_trips_through_json() {
+        let config = Config::default();
+        config.validate().unwrap();
+        assert_eq!(Config::from_json(&config.to_json()).unwrap(), config);
+    }
+
+    #[test]
+    fn unknown_field_is_rejected_by_name() {
+        let err = Config::from_json(r#"{"door": {"half_lenght": 3}}"#).unwrap_err();
+        assert!(err.to_string().contains("half_lenght"), "{err}");
+    }
+
+    #[test]
+    fn impossible_value_names_its_field() {
+        let err = Config::from_json(r#"{"trial": {"dt": -0.1}}"#).unwrap_err();
+        assert!(err.to_string().contains("trial.dt"), "{err}");
+        let err = Config::from_json(r#"{"noise": {"motor": 1.5}}"#).unwrap_err();
+        assert!(err.to_string().contains("noise.motor"), "{err}");
+    }
+
+    #[test]
+    fn schema_lists_every_serialised_field() {
+        let json: serde_json::Value = serde_json::from_str(&Config::default().to_json()).unwrap();
+        let schema = Config::schema();
+        let mut count = 0;
+        for (section, fields) in json.as_object().unwrap() {
+            for name in fields.as_object().unwrap().keys() {
+                assert!(schema.iter().any(|f| f.section == section && f.name == name), "{section}.{name}");
+                count += 1;
+            }
+        }
+        assert_eq!(count, schema.len());
+    }
+}

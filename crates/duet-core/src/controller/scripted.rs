@@ -1,0 +1,247 @@
+//! A hand-written reference controller. It sees only its own robot's nine readings and keeps
+//! its own memory; it proves the task can be solved with the robots' senses and the sound
+//! channel, and exercises every mechanism of the world.
+//!
+//! Its protocol:
+//! - Phase 1: phototaxis to the visible light, stop a little inside the painted zone. A robot
+//!   on black sounds a random on/off pattern; a robot on grey stays silent. Any sound heard in a
+//!   cycle after one in which the robot itself was silent must be the partner's, so "the partner
+//!   is on black" is learned by both robots whatever their own colour.
+//! - The switch to phase 2 shows as the light in front going out (L3 is behind the robot).
+//!   Sc = 1 (anticlockwise) when the two colours differ, else 0.
+//! - Phase 2: sound a busy tone; follow L3 to the door, square up to it with the diagonal IR
+//!   rays, side-step along the bar to the arm the rotation needs (the right arm for
+//!   anticlockwise, the left for clockwise), face the bar again and fall silent. When the
+//!   microphone hears silence both robots are ready: push straight ahead together, slip past
+//!   the arm's tip and stop once the bar is out of sight.
+
+use std::f64::consts::FRAC_PI_2;
+
+use crate::sim::sensors::{Readings, AL1, AL2, FS, IR1, IR3, SI};
+
+/// Timings and gains of the reference controller (its own body: dt = 0.1 s, wheels 9 cm apart).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScriptedParams {
+    pub dt: f64,
+    pub wheel_separation: f64,
+    pub cruise: f64,
+    /// Cycles driven on into the zone after the floor changes colour.
+    pub zone_entry_cycles: u32,
+    /// IR3 reading at which the approach stops in front of the bar.
+    pub door_stop_reading: f64,
+    pub align_cycles: u32,
+    pub quarter_turn_cycles: u32,
+    /// Distance side-stepped along the bar from where the approach met it (cm).
+    pub side_step: f64,
+    /// Cycles the front rays must see nothing before the robot stops beyond the door.
+    pub clear_cycles: u32,
+    pub max_push_cycles: u32,
+}
+
+impl Default for ScriptedParams {
+    fn default() -> Self {
+        Self {
+            dt: 0.1,
+            wheel_separation: 9.0,
+            cruise: 5.0,
+            zone_entry_cycles: 8,
+            door_stop_reading: 0.75,
+            align_cycles: 25,
+            quarter_turn_cycles: 25,
+            side_step: 12.5,
+            clear_cycles: 14,
+            max_push_cycles: 200,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    SeekZone,
+    EnterZone,
+    OnZone,
+    FaceBeacon,
+    Approach,
+    Square,
+    TurnAlong,
+    SideStep,
+    TurnBack,
+    SquareAgain,
+    Ready,
+    Push,
+    Stopped,
+}
+
+#[derive(Debug, Clone)]
+pub struct ScriptedController {
+    p: ScriptedParams,
+    pub mode: Mode,
+    counter: u32,
+    on_black: bool,
+    partner_on_black: bool,
+    last_speaker: bool,
+    light_on_zone: f64,
+    last_seen_ahead: u32,
+    random: u64,
+    seeded: bool,
+}
+
+impl ScriptedController {
+    pub fn new(p: ScriptedParams) -> Self {
+        Self {
+            p,
+            mode: Mode::SeekZone,
+            counter: 0,
+            on_black: false,
+            partner_on_black: false,
+            last_speaker: false,
+            light_on_zone: 0.0,
+            last_seen_ahead: 0,
+            random: 0,
+            seeded: false,
+        }
+    }
+
+    /// The categorisation: true (Sc = 1, anticlockwise) when the two floor colours differ.
+    pub fn sc(&self) -> bool {
+        self.on_black != self.partner_on_black
+    }
+
+    fn coin(&mut self) -> bool {
+        // xorshift64; its seed comes from the first (noisy, position-dependent) readings
+        self.random ^= self.random << 13;
+        self.random ^= self.random >> 7;
+        self.random ^= self.random << 17;
+        self.random & 1 == 1
+    }
+
+    fn enter(&mut self, mode: Mode) {
+        self.mode = mode;
+        self.counter = 0;
+    }
+
+    /// Wheel speed for turning in place by `angle` radians over `cycles` cycles.
+    fn turn_speed(&self, angle: f64, cycles: u32) -> f64 {
+        angle / (cycles as f64 * self.p.dt) * self.p.wheel_separation / 2.0
+    }
+
+    fn phototaxis(&self, r: &Readings, speed: f64) -> [f64; 2] {
+        let (left, right) = (r[AL1], r[AL2]);
+        if left + right < 0.02 {
+            return [-2.5, 2.5];
+        }
+        let steer = 8.0 * (left - right) / (left + right);
+        [speed - steer, speed + steer]
+    }
+
+    /// Turning in place so that the two diagonal rays read alike: square to the bar ahead.
+    fn square_up(r: &Readings) -> [f64; 2] {
+        let turn = (6.0 * (r[IR1 + 1] - r[IR1 + 3])).clamp(-1.5, 1.5);
+        [-turn, turn]
+    }
+
+    /// One cycle: this robot's readings in, wheel speeds (left, right) and speaker out.
+    pub fn act(&mut self, r: &Readings) -> ([f64; 2], bool) {
+        if !self.seeded {
+            self.random = r.iter().fold(0x9E37_79B9_7F4A_7C15u64, |h, x| (h ^ x.to_bits()).wrapping_mul(0x100_0000_01B3)) | 1;
+            self.seeded = true;
+        }
+        let heard = r[SI] > 0.5;
+        let light = r[AL1] + r[AL2];
+        let in_phase_one = matches!(self.mode, Mode::SeekZone | Mode::EnterZone | Mode::OnZone);
+        if in_phase_one && heard && !self.last_speaker {
+            self.partner_on_black = true;
+        }
+        self.counter += 1;
+        let (wheels, speaker) = match self.mode {
+            Mode::SeekZone => {
+                if r[FS] > 0.0 {
+                    self.on_black = r[FS] > 0.75;
+                    self.enter(Mode::EnterZone);
+                }
+                (self.phototaxis(r, self.p.cruise), false)
+            }
+            Mode::EnterZone => {
+                if self.counter >= self.p.zone_entry_cycles {
+                    self.light_on_zone = light;
+                    self.enter(Mode::OnZone);
+                    ([0.0; 2], false)
+                } else {
+                    (self.phototaxis(r, self.p.cruise), false)
+                }
+            }
+            Mode::OnZone => {
+                if light < 0.4 * self.light_on_zone {
+                    self.enter(Mode::FaceBeacon);
+                    ([0.0; 2], true)
+                } else {
+                    let sound = self.on_black && self.coin();
+                    ([0.0; 2], sound)
+                }
+            }
+            Mode::FaceBeacon => {
+                let facing = r[AL1] > 0.1 && r[AL2] > 0.1 && (r[AL1] - r[AL2]).abs() < 0.3 * light;
+                if facing {
+                    self.enter(Mode::Approach);
+                }
+                ([-2.5, 2.5], true)
+            }
+            Mode::Approach => {
+                if r[IR3] >= self.p.door_stop_reading {
+                    self.enter(Mode::Square);
+                    ([0.0; 2], true)
+                } else {
+                    (self.phototaxis(r, self.p.cruise), true)
+                }
+            }
+            Mode::Square | Mode::SquareAgain => {
+                if self.counter >= self.p.align_cycles {
+                    let next = if self.mode == Mode::Square { Mode::TurnAlong } else { Mode::Ready };
+                    self.enter(next);
+                }
+                (Self::square_up(r), true)
+            }
+            Mode::TurnAlong | Mode::TurnBack => {
+                // anticlockwise: the arm on the right, so turn right (clockwise) to go along it
+                let towards_arm = if self.sc() { -FRAC_PI_2 } else { FRAC_PI_2 };
+                let angle = if self.mode == Mode::TurnAlong { towards_arm } else { -towards_arm };
+                let w = self.turn_speed(angle, self.p.quarter_turn_cycles);
+                if self.counter >= self.p.quarter_turn_cycles {
+                    let next = if self.mode == Mode::TurnAlong { Mode::SideStep } else { Mode::SquareAgain };
+                    self.enter(next);
+                }
+                ([-w, w], true)
+            }
+            Mode::SideStep => {
+                let cycles = (self.p.side_step / (self.p.cruise * self.p.dt)).round() as u32;
+                if self.counter >= cycles {
+                    self.enter(Mode::TurnBack);
+                }
+                ([self.p.cruise; 2], true)
+            }
+            Mode::Ready => {
+                // silent now; silence heard means the partner is silent, i.e. ready, too
+                if !heard && !self.last_speaker {
+                    self.enter(Mode::Push);
+                    ([self.p.cruise; 2], false)
+                } else {
+                    ([0.0; 2], false)
+                }
+            }
+            Mode::Push => {
+                if (IR1 + 1..=IR1 + 3).any(|k| r[k] >= 0.05) {
+                    self.last_seen_ahead = self.counter;
+                }
+                if self.counter - self.last_seen_ahead >= self.p.clear_cycles || self.counter >= self.p.max_push_cycles {
+                    self.enter(Mode::Stopped);
+                    ([0.0; 2], false)
+                } else {
+                    ([self.p.cruise; 2], false)
+                }
+            }
+            Mode::Stopped => ([0.0; 2], false),
+        };
+        self.last_speaker = speaker;
+        (wheels, speaker)
+    }
+}

@@ -1,0 +1,29 @@
+//! # duet-core
+//!
+//! The simulation core of acoustic-duet, a re-creation of Tuci & Ampatzis (2007), "Evolution
+//! of Acoustic Communication Between Two Cooperating Robots". Pure Rust, no Python.
+//!
+//! Module map:
+//! - [`config`]: the configuration tree; `Config::default()` is the paper preset, and every
+//!   field documents its unit and whether the paper states it or we chose it.
+//! - [`error`]: the one error type, raised only where input enters.
+//! - [`rng`]: xoshiro256++ streams keyed by (seed, generation, genotype, trial).
+//! - [`geometry`]: vectors, segments and ray casts.
+//! - [`sim`]: the world (arena, lights, floor, door, robots, sensors); knows nothing of brains.
+//! - [`controller`]: brains that map one robot's readings to wheels and speaker.
+//! - [`task`]: the protocol: trial rules, sequences with placement rules, traces, and the
+//!   runner of the reference controller.
+//!
+//! Data flows one way: a validated `Config` builds a `Sequence` (world + trial rules); each
+//! cycle the caller senses, decides and steps; the step itself never fails.
+
+pub mod config;
+pub mod controller;
+pub mod error;
+pub mod geometry;
+pub mod rng;
+pub mod sim;
+pub mod task;
+
+pub use config::Config;
+pub use error::Error;

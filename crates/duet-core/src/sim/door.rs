@@ -1,0 +1,223 @@
+//! The revolving door (MODEL 2): a bar through the pivot that turns only while both robots
+//! press on it with torques of the environment's sign, and is otherwise a fixed obstacle.
+
+use crate::config::Config;
+use crate::geometry::{CentredSegment, Vec2};
+use crate::sim::arena::Rotation;
+
+/// The two halves of the bar, named by where they lie when the door is closed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Arm {
+    /// Negative positions along the bar (x < 0 when closed).
+    West,
+    /// Positive positions along the bar (x > 0 when closed).
+    East,
+}
+
+impl Arm {
+    pub fn bit(self) -> u8 {
+        match self {
+            Arm::West => 1,
+            Arm::East => 2,
+        }
+    }
+}
+
+/// A robot pressing on the bar this cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Press {
+    /// Sign of the torque about the pivot (+1 anticlockwise).
+    torque_sign: f64,
+    /// Commanded displacement along the bar's normal, magnitude (cm).
+    normal_push: f64,
+    /// Distance of the contact point from the pivot, at least `min_lever` (cm).
+    lever: f64,
+}
+
+/// Fixed door geometry and rules, derived once from the config.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Door {
+    pub half_length: f64,
+    pub half_thickness: f64,
+    /// A robot's centre can come no closer to the axis than this (radius + half-thickness).
+    pub clearance: f64,
+    /// A robot's centre within this distance of the axis touches the bar.
+    pub touch_distance: f64,
+    pub max_angle: f64,
+    min_lever: f64,
+    sweep_halvings: u32,
+}
+
+impl Door {
+    pub fn new(c: &Config) -> Self {
+        let clearance = c.robot.radius + c.door.half_thickness;
+        Self {
+            half_length: c.door.half_length,
+            half_thickness: c.door.half_thickness,
+            clearance,
+            touch_distance: clearance + c.door.touch_margin,
+            max_angle: c.door.max_angle_deg.to_radians(),
+            min_lever: c.door.min_lever,
+            sweep_halvings: c.door.sweep_halvings,
+        }
+    }
+
+    pub fn axis(&self, angle: f64) -> CentredSegment {
+        CentredSegment::new(angle, self.half_length)
+    }
+
+    /// The arm a robot centred at `p` touches, if any (MODEL 5.4).
+    pub fn touching_arm(&self, angle: f64, p: Vec2) -> Option<Arm> {
+        let axis = self.axis(angle);
+        let s = axis.nearest_s(p);
+        if (p - axis.point_at(s)).norm() > self.touch_distance {
+            None
+        } else if s > 0.0 {
+            Some(Arm::East)
+        } else if s < 0.0 {
+            Some(Arm::West)
+        } else {
+            None
+        }
+    }
+
+    /// How a robot at `p` commanding `displacement` presses on the bar, if it does (MODEL 2.4).
+    fn press(&self, angle: f64, p: Vec2, displacement: Vec2) -> Option<Press> {
+        let axis = self.axis(angle);
+        let s = axis.nearest_s(p);
+        let contact = axis.point_at(s);
+        let towards = contact - p;
+        let dist = towards.norm();
+        if dist > self.touch_distance || dist == 0.0 || displacement.dot(towards) <= 0.0 {
+            return None;
+        }
+        let torque = contact.cross(displacement);
+        if torque == 0.0 {
+            return None;
+        }
+        Some(Press {
+            torque_sign: torque.signum(),
+            normal_push: displacement.dot(axis.dir.perp()).abs(),
+            lever: s.abs().max(self.min_lever),
+        })
+    }
+
+    /// The door's angle after this cycle's pushes. It turns only when both robots press with
+    /// the torque sign `rotation` allows, as far as the slower contact point goes, never past
+    /// `max_angle` and never sweeping into a robot's body.
+    pub fn turned(&self, angle: f64, rotation: Rotation, centres: [Vec2; 2], displacements: [Vec2; 2]) -> f64 {
+        let sign = rotation.sign();
+        let presses = [0, 1].map(|i| self.press(angle, centres[i], displacements[i]));
+        let (Some(a), Some(b)) = (presses[0], presses[1]) else {
+            return angle;
+        };
+        if a.torque_sign != sign || b.torque_sign != sign {
+            return angle;
+        }
+        let limit = sign * self.max_angle;
+        let mut step = (a.normal_push / a.lever).min(b.normal_push / b.lever);
+        for _ in 0..=self.sweep_halvings {
+            let candidate = if sign > 0.0 { (angle + step).min(limit) } else { (angle - step).max(limit) };
+            if self.clear_of(angle, candidate, &centres) {
+                return candidate;
+            }
+            step *= 0.5;
+        }
+        angle
+    }
+
+    /// Whether turning from `from` to `to` keeps every robot's body off the bar.
+    fn clear_of(&self, from: f64, to: f64, centres: &[Vec2; 2]) -> bool {
+        let (old, new) = (self.axis(from), self.axis(to));
+        centres.iter().all(|&p| {
+            let d = new.distance(p);
+            d >= self.clearance - 1e-9 || d >= old.distance(p)
+        })
+    }
+
+    /// Where a robot heading from `from` to `target` ends up when the bar blocks it: the part
+    /// of its motion into the bar is removed, so it slides along (MODEL 2.6).
+    pub fn slide(&self, angle: f64, target: Vec2) -> Vec2 {
+        let axis = self.axis(angle);
+        let nearest = axis.point_at(axis.nearest_s(target));
+        let out = target - nearest;
+        let d = out.norm();
+        if d >= self.clearance || d == 0.0 {
+            target
+        } else {
+            nearest + out * (self.clearance / d)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    fn door() -> Door {
+        Door::new(&Config::default())
+    }
+
+    const UP: Vec2 = Vec2::new(0.0, 0.5);
+    const DOWN: Vec2 = Vec2::new(0.0, -0.5);
+
+    #[test]
+    fn touching_assigns_the_arm_by_the_nearest_point() {
+        let d = door();
+        assert_eq!(d.touching_arm(0.0, Vec2::new(12.0, -6.39)), Some(Arm::East));
+        assert_eq!(d.touching_arm(0.0, Vec2::new(-3.0, 6.3)), Some(Arm::West));
+        assert_eq!(d.touching_arm(0.0, Vec2::new(12.0, -6.5)), None);
+        assert_eq!(d.touching_arm(FRAC_PI_2, Vec2::new(6.3, 10.0)), Some(Arm::East));
+    }
+
+    #[test]
+    fn both_pushing_the_allowed_way_turn_it_as_far_as_the_slower_contact() {
+        let d = door();
+        // lower robot on the east arm pushing up, upper robot on the west arm pushing down
+        let centres = [Vec2::new(12.0, -6.3), Vec2::new(-10.0, 6.3)];
+        let angle = d.turned(0.0, Rotation::Anticlockwise, centres, [UP, DOWN]);
+        assert!((angle - 0.5 / 12.0).abs() < 1e-12, "{angle}");
+        // the same pushes in a clockwise environment leave it shut
+        assert_eq!(d.turned(0.0, Rotation::Clockwise, centres, [UP, DOWN]), 0.0);
+    }
+
+    #[test]
+    fn one_robot_alone_never_turns_it() {
+        let d = door();
+        let centres = [Vec2::new(12.0, -6.3), Vec2::new(-10.0, 20.0)];
+        assert_eq!(d.turned(0.0, Rotation::Anticlockwise, centres, [UP, DOWN]), 0.0);
+    }
+
+    #[test]
+    fn clockwise_pair_turns_it_clockwise_and_it_stops_at_ninety_degrees() {
+        let d = door();
+        let centres = [Vec2::new(-12.0, -6.3), Vec2::new(12.0, 6.3)];
+        let angle = d.turned(0.0, Rotation::Clockwise, centres, [UP, DOWN]);
+        assert!(angle < 0.0);
+        let near_open = -d.max_angle + 0.01;
+        // by now the lower robot's arm points up and the upper robot's points down
+        let centres = [Vec2::new(-6.3, 12.0), Vec2::new(6.3, -12.0)];
+        let pushes = [Vec2::new(0.6, 0.0), Vec2::new(-0.6, 0.0)];
+        assert_eq!(d.turned(near_open, Rotation::Clockwise, centres, pushes), -d.max_angle);
+    }
+
+    #[test]
+    fn it_never_sweeps_into_a_robot() {
+        let d = door();
+        // a third body is not possible, so block with the second pusher on the far side of its arm
+        let centres = [Vec2::new(12.0, -6.3), Vec2::new(-10.0, -6.31)];
+        let pushes = [UP, Vec2::new(0.0, 0.5)];
+        // robot 1 presses up on the west arm: clockwise torque, so the pair disagrees anyway
+        assert_eq!(d.turned(0.0, Rotation::Anticlockwise, centres, pushes), 0.0);
+        assert!(!d.clear_of(0.0, 0.1, &[Vec2::new(-10.0, -6.3), Vec2::new(0.0, 40.0)]));
+    }
+
+    #[test]
+    fn slide_removes_the_motion_into_the_bar() {
+        let d = door();
+        let p = d.slide(0.0, Vec2::new(5.0, -6.0));
+        assert!((p.y + 6.3).abs() < 1e-12 && (p.x - 5.0).abs() < 1e-12);
+        assert_eq!(d.slide(0.0, Vec2::new(5.0, -8.0)), Vec2::new(5.0, -8.0));
+    }
+}
