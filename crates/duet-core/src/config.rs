@@ -185,7 +185,13 @@ impl Config {
 
     /// Parses a JSON document (missing fields take their defaults) and validates it.
     pub fn from_json(text: &str) -> Result<Config, Error> {
-        let config: Config = serde_json::from_str(text).map_err(|e| Error::Config(e.to_string()))?;
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let config: Config = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner().to_string();
+            let inner = inner.split(" at line ").next().unwrap_or_default().to_string();
+            Error::Config(if path == "." { inner } else { format!("{path}: {inner}") })
+        })?;
         config.validate()?;
         Ok(config)
     }
@@ -270,6 +276,12 @@ mod tests {
     fn unknown_field_is_rejected_by_name() {
         let err = Config::from_json(r#"{"door": {"half_lenght": 3}}"#).unwrap_err();
         assert!(err.to_string().contains("half_lenght"), "{err}");
+    }
+
+    #[test]
+    fn wrong_type_names_its_field() {
+        let err = Config::from_json(r#"{"robot": {"radius": "big"}}"#).unwrap_err();
+        assert!(err.to_string().starts_with("config: robot.radius: invalid type"), "{err}");
     }
 
     #[test]

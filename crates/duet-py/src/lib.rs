@@ -1,1 +1,56 @@
+//! PyO3 glue for duet-core: conversions, errors and releasing the GIL. No simulation logic.
 
+mod errors;
+mod simulation;
+mod trace;
+
+use duet_core::task::scripted::scripted_run;
+use duet_core::Config;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::IntoPyResult;
+
+/// The paper preset as JSON.
+#[pyfunction]
+fn default_config_json() -> String {
+    Config::default().to_json()
+}
+
+/// Parses and validates a configuration; returns it resolved (every field present) as JSON.
+#[pyfunction]
+fn resolve_config_json(text: &str) -> PyResult<String> {
+    Ok(Config::from_json(text).py()?.to_json())
+}
+
+/// Every configuration field: (section, name, unit, origin, doc).
+#[pyfunction]
+fn config_schema() -> Vec<(&'static str, &'static str, &'static str, &'static str, &'static str)> {
+    Config::schema().into_iter().map(|f| (f.section, f.name, f.unit, f.origin, f.doc)).collect()
+}
+
+/// Runs the reference controller: `trials` trials per environment. Returns columns
+/// environment, trial, outcome, cycles.
+#[pyfunction]
+#[pyo3(signature = (trials, seed, config_json=None))]
+fn run_scripted<'py>(py: Python<'py>, trials: u32, seed: u64, config_json: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
+    let config = simulation::parse_config(config_json).py()?;
+    let results = py.detach(|| scripted_run(&config, seed, trials));
+    let d = PyDict::new(py);
+    d.set_item("environment", results.iter().map(|r| r.environment.name()).collect::<Vec<_>>())?;
+    d.set_item("trial", (0..results.len()).map(|k| k as u32 % trials.max(1)).collect::<Vec<_>>())?;
+    d.set_item("outcome", results.iter().map(|r| r.outcome.name()).collect::<Vec<_>>())?;
+    d.set_item("cycles", results.iter().map(|r| r.cycles).collect::<Vec<_>>())?;
+    Ok(d)
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<simulation::PySimulation>()?;
+    m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(resolve_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(config_schema, m)?)?;
+    m.add_function(wrap_pyfunction!(run_scripted, m)?)?;
+    Ok(())
+}

@@ -125,19 +125,19 @@ impl Sequence {
         outcome
     }
 
-    /// [`Sequence::step`] for input that has not been checked yet.
-    pub fn try_step(&mut self, wheels: &Wheels, speakers: [bool; 2]) -> Result<Option<Outcome>, Error> {
+    /// Why a step with these wheel speeds cannot be taken now, if it cannot.
+    pub fn check_step(&self, wheels: &Wheels) -> Result<(), Error> {
         if let Some(done) = self.trial.outcome {
             return Err(Error::State(format!(
-                "trial {} has already ended ({}); call new_trial() to start the next one",
+                "trial {} has already ended ({}); call new_trial(environment) to start the next one",
                 self.trial_index,
                 done.name()
             )));
         }
-        if let Some(bad) = wheels.iter().flatten().find(|w| !w.is_finite()) {
-            return Err(Error::invalid("wheels", bad, "finite speeds in cm/s"));
+        match wheels.iter().flatten().find(|w| !w.is_finite()) {
+            Some(bad) => Err(Error::invalid("wheels", bad, "finite speeds in cm/s")),
+            None => Ok(()),
         }
-        Ok(self.step(wheels, speakers))
     }
 }
 
