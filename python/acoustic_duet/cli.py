@@ -68,7 +68,7 @@ def main() -> None:
         click.echo("Aborted.", err=True)
         sys.exit(130)
     except click.ClickException as exc:
-        exc.show()
+        click.echo(f"Error: {exc.format_message()}", err=True)
         sys.exit(exc.exit_code)
     except (ConfigError, ValueError) as exc:
         click.echo(f"Error: {exc}", err=True)

@@ -36,6 +36,8 @@ pub struct ScriptedParams {
     /// Cycles the front rays must see nothing before the robot stops beyond the door.
     pub clear_cycles: u32,
     pub max_push_cycles: u32,
+    /// Ignore the microphone (for showing that the protocol carries the information).
+    pub deaf: bool,
 }
 
 impl Default for ScriptedParams {
@@ -51,6 +53,7 @@ impl Default for ScriptedParams {
             side_step: 12.5,
             clear_cycles: 14,
             max_push_cycles: 200,
+            deaf: false,
         }
     }
 }
@@ -146,7 +149,7 @@ impl ScriptedController {
             self.random = r.iter().fold(0x9E37_79B9_7F4A_7C15u64, |h, x| (h ^ x.to_bits()).wrapping_mul(0x100_0000_01B3)) | 1;
             self.seeded = true;
         }
-        let heard = r[SI] > 0.5;
+        let heard = !self.p.deaf && r[SI] > 0.5;
         let light = r[AL1] + r[AL2];
         let in_phase_one = matches!(self.mode, Mode::SeekZone | Mode::EnterZone | Mode::OnZone);
         if in_phase_one && heard && !self.last_speaker {

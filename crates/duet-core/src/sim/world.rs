@@ -77,7 +77,7 @@ impl World {
 
     /// Whether robot `i` touches a wall (MODEL 5.4).
     pub fn crashed(&self, i: usize) -> bool {
-        self.arena.wall_clearance(self.poses[i].position) <= self.radius
+        self.arena.wall_clearance(self.poses[i].position) <= self.radius + 1e-9
     }
 
     /// Why robot `i` cannot stand at `pose`, if it cannot.
@@ -123,25 +123,30 @@ impl World {
     }
 
     /// Where robot `i` ends up heading for `target`: slid along the door, kept out of the other
-    /// robot, or left where it was when both cannot be satisfied.
+    /// robot and stopped at the walls (touching one is a crash, judged by the trial), or left
+    /// where it was when these cannot all be met.
     fn reachable(&self, i: usize, target: Vec2) -> Vec2 {
         let from = self.poses[i].position;
         let other = self.poses[1 - i].position;
         let apart = 2.0 * self.radius;
+        let (hx, hy) = (self.arena.half_width - self.radius, self.arena.half_length - self.radius);
         let axis = self.door.axis(self.door_angle);
+        let fits = |p: Vec2| {
+            axis.distance(p) >= self.door.clearance - 1e-9 && (p - other).norm() >= apart - 1e-9
+        };
         let mut p = target;
         for _ in 0..4 {
             p = self.door.slide(self.door_angle, p);
             let gap = p - other;
             let d = gap.norm();
-            if d >= apart {
-                return p;
+            if d < apart {
+                if d == 0.0 {
+                    return from;
+                }
+                p = other + gap * (apart / d);
             }
-            if d == 0.0 {
-                return from;
-            }
-            p = other + gap * (apart / d);
-            if axis.distance(p) >= self.door.clearance {
+            p = Vec2::new(p.x.clamp(-hx, hx), p.y.clamp(-hy, hy));
+            if fits(p) {
                 return p;
             }
         }

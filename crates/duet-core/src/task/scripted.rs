@@ -18,7 +18,19 @@ pub struct ScriptedTrial {
 
 /// Runs one trial of two reference controllers; `trace` records it when given.
 pub fn scripted_trial(config: &Config, key: StreamKey, environment: Environment, trace: Option<&mut Trace>) -> ScriptedTrial {
-    let params = ScriptedParams { dt: config.trial.dt, wheel_separation: config.robot.wheel_separation, ..Default::default() };
+    scripted_trial_with(config, ScriptedParams::default(), key, environment, trace)
+}
+
+/// [`scripted_trial`] with the controller's parameters given (its body's dt and wheel
+/// separation are taken from `config`).
+pub fn scripted_trial_with(
+    config: &Config,
+    params: ScriptedParams,
+    key: StreamKey,
+    environment: Environment,
+    trace: Option<&mut Trace>,
+) -> ScriptedTrial {
+    let params = ScriptedParams { dt: config.trial.dt, wheel_separation: config.robot.wheel_separation, ..params };
     let mut robots = [ScriptedController::new(params), ScriptedController::new(params)];
     let mut seq = Sequence::new(config, key, environment, Phase::One);
     let mut trace = trace;

@@ -75,8 +75,8 @@ impl Sequence {
             return Err(Error::invalid("robot", i, "0 or 1"));
         }
         if let Some(problem) = self.world.placement_problem(i, pose) {
-            return Err(Error::invalid(
-                "pose",
+            return Err(Error::rejected(
+                format!("pose of robot {i}"),
                 format!("({}, {}, {})", pose.position.x, pose.position.y, pose.heading),
                 &problem,
             ));

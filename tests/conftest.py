@@ -1,0 +1,18 @@
+import subprocess
+import sys
+
+import pytest
+
+
+@pytest.fixture
+def duet():
+    """Runs the ``duet`` command line in a subprocess; returns the CompletedProcess."""
+
+    def run(*args, check=False):
+        proc = subprocess.run([sys.executable, "-m", "acoustic_duet", *map(str, args)],
+                              capture_output=True, text=True, timeout=600)
+        if check and proc.returncode != 0:
+            raise AssertionError(f"duet {' '.join(map(str, args))} failed:\n{proc.stderr}")
+        return proc
+
+    return run

@@ -1,0 +1,38 @@
+import json
+
+
+def test_scripted_json_reports_every_environment(duet):
+    proc = duet("scripted", "--trials", 5, "--seed", 2, "--json", check=True)
+    data = json.loads(proc.stdout)
+    assert set(data) == {"E10", "E01", "E00", "E11"}
+    for row in data.values():
+        assert 0.0 <= row["success_rate"] <= 1.0
+        assert row["success"] + row["crash"] + row["trial_and_error"] + row["timeout"] == 5
+
+
+def test_scripted_table(duet):
+    proc = duet("scripted", "--trials", 2, check=True)
+    assert "E11" in proc.stdout and "success" in proc.stdout
+
+
+def test_bad_override_is_one_line_without_traceback(duet):
+    for args, fragment in [
+        (("--set", "noise.motr=0.2"), "noise.motr"),
+        (("--set", "trial.dt=-1"), "trial.dt"),
+        (("--set", "robot.radius=\"big\""), "robot.radius"),
+        (("--preset", "nope"), "nope"),
+        (("--config", "/nonexistent.toml"), "nonexistent"),
+        (("--trials", "0"), "trials"),
+    ]:
+        proc = duet("scripted", *args)
+        assert proc.returncode != 0, args
+        assert "Traceback" not in proc.stderr, proc.stderr
+        assert fragment in proc.stderr, (args, proc.stderr)
+        assert len(proc.stderr.strip().splitlines()) <= 3, proc.stderr
+
+
+def test_malformed_toml_is_reported(duet, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[noise\nmotor = 0.2\n")
+    proc = duet("scripted", "--config", bad)
+    assert proc.returncode != 0 and "malformed TOML" in proc.stderr and "Traceback" not in proc.stderr
