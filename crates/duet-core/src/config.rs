@@ -141,6 +141,55 @@ config_section! {
     }
 }
 
+config_section! {
+    /// How the 67 genes in [0, 1] map to network parameters (MODEL 4.4-4.5).
+    "controller" => pub struct ControllerConfig {
+        weight_min: f64 = -10.0, "", "chosen", "Connection weights map linearly from [0, 1] to [weight_min, weight_max].";
+        weight_max: f64 = 10.0, "", "chosen", "See weight_min.";
+        bias_min: f64 = -5.0, "", "chosen", "Biases map linearly to [bias_min, bias_max].";
+        bias_max: f64 = 5.0, "", "chosen", "See bias_min.";
+        gain_min: f64 = 1.0, "", "chosen", "Input gains map linearly to [gain_min, gain_max].";
+        gain_max: f64 = 13.0, "", "chosen", "See gain_min.";
+        tau_log10_min: f64 = -1.0, "log10 s", "chosen", "Decay constants map to 10^x for x linear in [tau_log10_min, tau_log10_max] (0.1 s to 100 s).";
+        tau_log10_max: f64 = 2.0, "log10 s", "chosen", "See tau_log10_min.";
+    }
+}
+
+config_section! {
+    /// The per-trial fitness (MODEL 6): F = w_a (a1 + a2) + w_b (b1 + b2) + w_c (c1 + c2).
+    "fitness" => pub struct FitnessConfig {
+        phase1_weight: f64 = 0.6, "", "chosen", "Weight w_a of each robot's phase-1 score a_i (reaching and staying on its zone).";
+        phase2_weight: f64 = 0.6, "", "chosen", "Weight w_b of each robot's phase-2 score b_i (getting through the door to the far side).";
+        categorisation_weight: f64 = 0.5, "", "paper", "Weight w_c of each robot's Sc score c_i (fraction of phase-2 cycles with Sc correct); 2 w_c = 1 is the paper's Fc <= 1.";
+        phase2_shaping: String = "push_point".to_string(), "", "chosen",
+            "Partial phase-2 credit when a robot does not reach its goal: push_point, door or goal_distance (docs/model.md).";
+        push_point_along: f64 = 12.0, "cm", "chosen", "push_point shaping: distance of the push point from the pivot along the closed bar.";
+        push_point_off: f64 = 6.3, "cm", "chosen", "push_point shaping: distance of the push point from the bar's axis.";
+        opening_target_deg: f64 = 60.0, "deg", "chosen", "push_point and door shaping: the opening credit is full at this door angle, and beyond counts from it.";
+    }
+}
+
+config_section! {
+    /// The evaluation of one genotype (MODEL 5.6).
+    "evaluation" => pub struct EvaluationConfig {
+        trials_per_environment: u32 = 2, "trials", "paper", "Trials in each of the four environments per evaluation, in an order drawn once per generation.";
+    }
+}
+
+config_section! {
+    /// The genetic algorithm (MODEL 7).
+    "ga" => pub struct GaConfig {
+        population: u32 = 80, "genotypes", "paper", "Genotypes per generation.";
+        generations: u32 = 4800, "generations", "paper", "Generations per evolutionary run.";
+        elite: u32 = 3, "genotypes", "paper", "Best genotypes copied unchanged into the next generation.";
+        parents: u32 = 64, "genotypes", "paper", "Roulette selection draws parents from this many best genotypes.";
+        selection_epsilon: f64 = 1e-6, "", "chosen", "Added to every roulette weight f_i - f_(parents+1) so that equal fitnesses can still be drawn.";
+        crossover_probability: f64 = 0.3, "", "chosen", "Probability that a child is a one-point crossover of two parents rather than a copy of one.";
+        mutation_probability: f64 = 0.05, "", "chosen", "Per-gene probability of a Gaussian mutation.";
+        mutation_sd: f64 = 0.1, "", "chosen", "Standard deviation of a mutation; genes are then clipped to [0, 1].";
+    }
+}
+
 /// The whole model. `Default` is the paper preset.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -151,6 +200,31 @@ pub struct Config {
     pub sensors: SensorConfig,
     pub noise: NoiseConfig,
     pub trial: TrialConfig,
+    pub controller: ControllerConfig,
+    pub fitness: FitnessConfig,
+    pub evaluation: EvaluationConfig,
+    pub ga: GaConfig,
+}
+
+/// Partial phase-2 credit (MODEL 6, the `fitness.phase2_shaping` field).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase2Shaping {
+    PushPoint,
+    Door,
+    GoalDistance,
+}
+
+impl Phase2Shaping {
+    pub const NAMES: [&'static str; 3] = ["push_point", "door", "goal_distance"];
+
+    pub fn parse(name: &str) -> Result<Self, Error> {
+        match name {
+            "push_point" => Ok(Self::PushPoint),
+            "door" => Ok(Self::Door),
+            "goal_distance" => Ok(Self::GoalDistance),
+            other => Err(Error::invalid("fitness.phase2_shaping", format!("{other:?}"), "one of push_point, door, goal_distance")),
+        }
+    }
 }
 
 fn positive(section: &str, name: &str, value: f64) -> Result<(), Error> {
@@ -179,6 +253,10 @@ impl Config {
             SensorConfig::FIELDS,
             NoiseConfig::FIELDS,
             TrialConfig::FIELDS,
+            ControllerConfig::FIELDS,
+            FitnessConfig::FIELDS,
+            EvaluationConfig::FIELDS,
+            GaConfig::FIELDS,
         ]
         .concat()
     }
@@ -256,6 +334,50 @@ impl Config {
         }
         if t.place_y_max + r.radius >= a.length / 2.0 {
             return Err(Error::invalid("trial.place_y_max", t.place_y_max, "a range that keeps robots off the end walls"));
+        }
+        let c = &self.controller;
+        for (name, lo, hi) in [
+            ("weight", c.weight_min, c.weight_max),
+            ("bias", c.bias_min, c.bias_max),
+            ("gain", c.gain_min, c.gain_max),
+            ("tau_log10", c.tau_log10_min, c.tau_log10_max),
+        ] {
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return Err(Error::invalid(format!("controller.{name}_max"), hi, &format!("a finite number >= controller.{name}_min ({lo})")));
+            }
+        }
+        let f = &self.fitness;
+        for (name, w) in [("phase1_weight", f.phase1_weight), ("phase2_weight", f.phase2_weight), ("categorisation_weight", f.categorisation_weight)] {
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(Error::invalid(format!("fitness.{name}"), w, "a finite number >= 0"));
+            }
+        }
+        Phase2Shaping::parse(&f.phase2_shaping)?;
+        positive("fitness", "push_point_along", f.push_point_along)?;
+        positive("fitness", "push_point_off", f.push_point_off)?;
+        if !(f.opening_target_deg > 0.0 && f.opening_target_deg <= d.max_angle_deg) {
+            return Err(Error::invalid("fitness.opening_target_deg", f.opening_target_deg, "a number in (0, door.max_angle_deg]"));
+        }
+        if self.evaluation.trials_per_environment == 0 {
+            return Err(Error::invalid("evaluation.trials_per_environment", 0, "an integer >= 1"));
+        }
+        let g = &self.ga;
+        if g.population < 4 {
+            return Err(Error::invalid("ga.population", g.population, "an integer >= 4"));
+        }
+        if g.elite >= g.population {
+            return Err(Error::invalid("ga.elite", g.elite, &format!("an integer < ga.population ({})", g.population)));
+        }
+        if g.parents == 0 || g.parents > g.population {
+            return Err(Error::invalid("ga.parents", g.parents, &format!("an integer in [1, ga.population = {}]", g.population)));
+        }
+        if !(g.selection_epsilon.is_finite() && g.selection_epsilon > 0.0) {
+            return Err(Error::invalid("ga.selection_epsilon", g.selection_epsilon, "a finite number > 0"));
+        }
+        fraction("ga", "crossover_probability", g.crossover_probability)?;
+        fraction("ga", "mutation_probability", g.mutation_probability)?;
+        if !(g.mutation_sd.is_finite() && g.mutation_sd >= 0.0) {
+            return Err(Error::invalid("ga.mutation_sd", g.mutation_sd, "a finite number >= 0"));
         }
         Ok(())
     }

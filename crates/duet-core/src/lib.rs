@@ -11,8 +11,10 @@
 //! - [`geometry`]: vectors, segments and ray casts.
 //! - [`sim`]: the world (arena, lights, floor, door, robots, sensors); knows nothing of brains.
 //! - [`controller`]: brains that map one robot's readings to wheels and speaker.
-//! - [`task`]: the protocol: trial rules, sequences with placement rules, traces, and the
-//!   runner of the reference controller.
+//! - [`task`]: the protocol: trial rules, sequences with placement rules, fitness,
+//!   evaluations (parallel over a population), traces, and the reference controller's runner.
+//! - [`ga`]: selection, crossover and mutation; sees only genotypes and fitness numbers.
+//! - [`evolution`]: a run: evaluate, record statistics, breed; resumable from any generation.
 //!
 //! Data flows one way: a validated `Config` builds a `Sequence` (world + trial rules); each
 //! cycle the caller senses, decides and steps; the step itself never fails.
@@ -20,6 +22,8 @@
 pub mod config;
 pub mod controller;
 pub mod error;
+pub mod evolution;
+pub mod ga;
 pub mod geometry;
 pub mod rng;
 pub mod sim;

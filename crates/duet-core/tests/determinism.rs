@@ -47,7 +47,7 @@ fn the_reference_controller_needs_the_sound_channel() {
     for (e, env) in Environment::ALL.into_iter().enumerate() {
         let wins = (0..10)
             .filter(|&k| {
-                let key = StreamKey::new(3, 0, e as u64, k);
+                let key = StreamKey::new(3, e as u64, k, 0);
                 scripted_trial_with(&Config::default(), deaf, key, env, None).outcome == Outcome::Success
             })
             .count();

@@ -1,6 +1,31 @@
 //! The brains: controllers map one robot's readings to its wheels and speaker. They know
 //! nothing of the world's state.
 
+pub mod ctrnn;
+pub mod genotype;
+pub mod network;
+pub mod reactive;
 pub mod scripted;
 
+pub use genotype::{decode, Decoded, Genotype, GENOTYPE_LENGTH};
+pub use network::Network;
 pub use scripted::{ScriptedController, ScriptedParams};
+
+use crate::sim::Readings;
+
+/// What a controller does in one cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Action {
+    /// (left, right) in cm/s.
+    pub wheels: [f64; 2],
+    pub speaker: bool,
+    /// The categorisation signal: true = anticlockwise (E10, E01).
+    pub sc: bool,
+}
+
+/// One robot's brain. Both robots of a group carry a copy of the same controller.
+pub trait Controller {
+    /// Back to the state it has at the start of an evaluation.
+    fn reset(&mut self);
+    fn act(&mut self, readings: &Readings) -> Action;
+}

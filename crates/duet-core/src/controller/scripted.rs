@@ -17,6 +17,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
+use crate::controller::{Action, Controller};
 use crate::sim::sensors::{Readings, AL1, AL2, FS, IR1, IR3, SI};
 
 /// Timings and gains of the reference controller (its own body: dt = 0.1 s, wheels 9 cm apart).
@@ -144,7 +145,7 @@ impl ScriptedController {
     }
 
     /// One cycle: this robot's readings in, wheel speeds (left, right) and speaker out.
-    pub fn act(&mut self, r: &Readings) -> ([f64; 2], bool) {
+    fn decide(&mut self, r: &Readings) -> ([f64; 2], bool) {
         if !self.seeded {
             self.random = r.iter().fold(0x9E37_79B9_7F4A_7C15u64, |h, x| (h ^ x.to_bits()).wrapping_mul(0x100_0000_01B3)) | 1;
             self.seeded = true;
@@ -246,5 +247,16 @@ impl ScriptedController {
         };
         self.last_speaker = speaker;
         (wheels, speaker)
+    }
+}
+
+impl Controller for ScriptedController {
+    fn reset(&mut self) {
+        *self = ScriptedController::new(self.p);
+    }
+
+    fn act(&mut self, r: &Readings) -> Action {
+        let (wheels, speaker) = self.decide(r);
+        Action { wheels, speaker, sc: self.sc() }
     }
 }

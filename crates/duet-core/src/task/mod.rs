@@ -1,11 +1,15 @@
 //! The protocol: trials and their outcomes, sequences of trials with the placement rules, and
 //! per-cycle traces. The only module that knows both the world and the controllers.
 
+pub mod evaluation;
+pub mod fitness;
 pub mod record;
 pub mod scripted;
 pub mod sequence;
 pub mod trial;
 
+pub use evaluation::{evaluate_genotype, evaluate_group, evaluate_population, generation_order, Evaluation, TrialRecord};
+pub use fitness::{Components, FitnessParams, TrialScore, TrialScorer};
 pub use record::{Trace, TraceRow};
 pub use sequence::Sequence;
 pub use trial::{Outcome, TrialRules, TrialState};

@@ -4,20 +4,12 @@
 use crate::config::Config;
 use crate::controller::{ScriptedController, ScriptedParams};
 use crate::rng::StreamKey;
-use crate::sim::{Environment, Phase};
+use crate::sim::Environment;
+use crate::task::evaluation::{evaluate_group, TrialRecord};
 use crate::task::record::Trace;
-use crate::task::sequence::Sequence;
-use crate::task::trial::Outcome;
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ScriptedTrial {
-    pub environment: Environment,
-    pub outcome: Outcome,
-    pub cycles: u32,
-}
 
 /// Runs one trial of two reference controllers; `trace` records it when given.
-pub fn scripted_trial(config: &Config, key: StreamKey, environment: Environment, trace: Option<&mut Trace>) -> ScriptedTrial {
+pub fn scripted_trial(config: &Config, key: StreamKey, environment: Environment, trace: Option<&mut Trace>) -> TrialRecord {
     scripted_trial_with(config, ScriptedParams::default(), key, environment, trace)
 }
 
@@ -29,35 +21,19 @@ pub fn scripted_trial_with(
     key: StreamKey,
     environment: Environment,
     trace: Option<&mut Trace>,
-) -> ScriptedTrial {
+) -> TrialRecord {
     let params = ScriptedParams { dt: config.trial.dt, wheel_separation: config.robot.wheel_separation, ..params };
-    let mut robots = [ScriptedController::new(params), ScriptedController::new(params)];
-    let mut seq = Sequence::new(config, key, environment, Phase::One);
-    let mut trace = trace;
-    if let Some(t) = trace.as_deref_mut() {
-        t.begin_trial(0, &seq.world);
-    }
-    loop {
-        let readings = seq.sense();
-        let (w0, s0) = robots[0].act(&readings[0]);
-        let (w1, s1) = robots[1].act(&readings[1]);
-        let wheels = [w0, w1];
-        let outcome = match trace.as_deref_mut() {
-            Some(t) => seq.step_recorded(readings, &wheels, [s0, s1], t),
-            None => seq.step(&wheels, [s0, s1]),
-        };
-        if let Some(outcome) = outcome {
-            return ScriptedTrial { environment, outcome, cycles: seq.trial.cycle };
-        }
-    }
+    let robot = ScriptedController::new(params);
+    evaluate_group(config, &mut [robot.clone(), robot], key, &[environment], trace).trials[0]
 }
 
-/// `trials` trials in each environment; trial k of environment e uses key (seed, 0, e, k).
-pub fn scripted_run(config: &Config, seed: u64, trials: u32) -> Vec<ScriptedTrial> {
+/// `trials` trials in each environment; trial k of environment e (in `Environment::ALL` order)
+/// is an evaluation of its own, keyed (seed, generation e, genotype k).
+pub fn scripted_run(config: &Config, seed: u64, trials: u32) -> Vec<TrialRecord> {
     let mut out = Vec::with_capacity(4 * trials as usize);
     for (e, env) in Environment::ALL.into_iter().enumerate() {
         for k in 0..trials {
-            out.push(scripted_trial(config, StreamKey::new(seed, 0, e as u64, k as u64), env, None));
+            out.push(scripted_trial(config, StreamKey::new(seed, e as u64, k as u64, 0), env, None));
         }
     }
     out

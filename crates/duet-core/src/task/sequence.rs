@@ -33,8 +33,8 @@ pub struct Sequence {
 }
 
 impl Sequence {
-    /// The first trial of a sequence, robots placed at random. `key.trial` is ignored: trial
-    /// `k` of the sequence draws from `key.with_trial(k)`.
+    /// The first trial of a sequence, robots placed at random. Trial `k` of the sequence draws
+    /// from `key.with_trial(k)`, whatever `key.trial` holds.
     pub fn new(config: &Config, key: StreamKey, environment: Environment, start_phase: Phase) -> Self {
         let mut world = World::new(config, environment);
         let mut rng = Stream::new(key.with_trial(0));

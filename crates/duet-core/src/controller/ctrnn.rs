@@ -1,0 +1,111 @@
+//! MC: the six-neuron, fully connected continuous-time recurrent network that handles sound
+//! and categorisation (paper §3, equation 1):
+//!
+//! tau_i dy_i/dt = -y_i + sum_j w_ji sigma(y_j + beta_j) + g I_i,  sigma(x) = 1 / (1 + e^-x),
+//!
+//! integrated with forward Euler. Neuron 1 takes the floor sensor, neuron 2 the microphone;
+//! neuron 5 drives the speaker and neuron 6 the categorisation signal Sc.
+
+pub const NEURONS: usize = 6;
+
+#[inline]
+pub fn sigmoid(x: f64) -> f64 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+/// MC's genetically set parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CtrnnParams {
+    /// `weights[j][i]` = w_ji, from neuron j to neuron i.
+    pub weights: [[f64; NEURONS]; NEURONS],
+    pub tau: [f64; NEURONS],
+    pub bias: [f64; NEURONS],
+    pub gain: f64,
+}
+
+/// MC with its cell potentials.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ctrnn {
+    pub params: CtrnnParams,
+    /// dt / tau_i, precomputed.
+    rate: [f64; NEURONS],
+    pub y: [f64; NEURONS],
+}
+
+/// What MC outputs after a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CtrnnOutput {
+    pub speaker: bool,
+    pub sc: bool,
+}
+
+impl Ctrnn {
+    pub fn new(params: CtrnnParams, dt: f64) -> Self {
+        Self { params, rate: params.tau.map(|t| dt / t), y: [0.0; NEURONS] }
+    }
+
+    /// Cell potentials back to 0 (at the start of an evaluation, paper §3).
+    pub fn reset(&mut self) {
+        self.y = [0.0; NEURONS];
+    }
+
+    /// One Euler step with floor reading `fs` and microphone reading `si`; outputs are read
+    /// from the updated potentials.
+    pub fn step(&mut self, fs: f64, si: f64) -> CtrnnOutput {
+        let p = &self.params;
+        let mut firing = [0.0; NEURONS];
+        for j in 0..NEURONS {
+            firing[j] = sigmoid(self.y[j] + p.bias[j]);
+        }
+        let input = [p.gain * fs, p.gain * si, 0.0, 0.0, 0.0, 0.0];
+        let mut next = self.y;
+        for i in 0..NEURONS {
+            let mut drive = input[i] - self.y[i];
+            for j in 0..NEURONS {
+                drive += p.weights[j][i] * firing[j];
+            }
+            next[i] += self.rate[i] * drive;
+        }
+        self.y = next;
+        CtrnnOutput {
+            speaker: sigmoid(self.y[4] + p.bias[4]) >= 0.5,
+            sc: sigmoid(self.y[5] + p.bias[5]) >= 0.5,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_step_matches_a_hand_computation() {
+        let mut p = CtrnnParams { tau: [1.0; NEURONS], gain: 2.0, ..Default::default() };
+        p.weights[0][4] = 3.0; // neuron 1 -> neuron 5
+        p.weights[1][5] = -4.0; // neuron 2 -> neuron 6
+        p.bias = [0.5, 0.0, 0.0, 0.0, -1.0, 0.2];
+        let mut net = Ctrnn::new(p, 0.1);
+        let out = net.step(1.0, 1.0);
+        // y starts at 0: firing_j = sigma(beta_j); y_i += 0.1 * (g I_i + sum_j w_ji firing_j)
+        let y1 = 0.1 * 2.0;
+        let y2 = 0.1 * 2.0;
+        let y5 = 0.1 * 3.0 * sigmoid(0.5);
+        let y6 = 0.1 * -4.0 * sigmoid(0.0);
+        let expected = [y1, y2, 0.0, 0.0, y5, y6];
+        for (a, b) in net.y.iter().zip(expected) {
+            assert!((a - b).abs() < 1e-15, "{:?} vs {expected:?}", net.y);
+        }
+        assert_eq!(out.speaker, sigmoid(y5 - 1.0) >= 0.5);
+        assert_eq!(out.sc, sigmoid(y6 + 0.2) >= 0.5);
+        net.reset();
+        assert_eq!(net.y, [0.0; NEURONS]);
+    }
+
+    #[test]
+    fn a_slow_neuron_integrates_slowly() {
+        let p = CtrnnParams { tau: [100.0; NEURONS], gain: 1.0, ..Default::default() };
+        let mut net = Ctrnn::new(p, 0.1);
+        net.step(1.0, 0.0);
+        assert!((net.y[0] - 0.001).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,86 @@
+//! The genotype: 67 genes in [0, 1] (paper §3; layout and mapping MODEL 4.4-4.5).
+//!
+//! Genes 0..16: MM's weights, input-major (w_1L, w_1R, w_2L, ...); 16: MM's bias; 17: MM's
+//! gain. Gene 18: MC's gain; then for each MC neuron i = 1..6 eight genes: its six incoming
+//! weights w_1i..w_6i, its tau_i, its beta_i.
+
+use crate::config::ControllerConfig;
+use crate::controller::ctrnn::{CtrnnParams, NEURONS};
+use crate::controller::reactive::{ReactiveParams, INPUTS};
+
+pub const GENOTYPE_LENGTH: usize = 67;
+pub type Genotype = [f64; GENOTYPE_LENGTH];
+
+const MM_GENES: usize = 2 * INPUTS + 2;
+const MC_GENES_PER_NEURON: usize = NEURONS + 2;
+
+/// The network parameters a genotype encodes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decoded {
+    pub mm: ReactiveParams,
+    pub mc: CtrnnParams,
+}
+
+fn lerp(lo: f64, hi: f64, x: f64) -> f64 {
+    lo + (hi - lo) * x
+}
+
+pub fn decode(genes: &Genotype, c: &ControllerConfig) -> Decoded {
+    let weight = |x| lerp(c.weight_min, c.weight_max, x);
+    let mut mm = ReactiveParams::default();
+    for j in 0..INPUTS {
+        mm.weights[j] = [weight(genes[2 * j]), weight(genes[2 * j + 1])];
+    }
+    mm.bias = lerp(c.bias_min, c.bias_max, genes[2 * INPUTS]);
+    mm.gain = lerp(c.gain_min, c.gain_max, genes[2 * INPUTS + 1]);
+    let mut mc = CtrnnParams { gain: lerp(c.gain_min, c.gain_max, genes[MM_GENES]), ..Default::default() };
+    for i in 0..NEURONS {
+        let base = MM_GENES + 1 + i * MC_GENES_PER_NEURON;
+        for j in 0..NEURONS {
+            mc.weights[j][i] = weight(genes[base + j]);
+        }
+        mc.tau[i] = 10f64.powf(lerp(c.tau_log10_min, c.tau_log10_max, genes[base + NEURONS]));
+        mc.bias[i] = lerp(c.bias_min, c.bias_max, genes[base + NEURONS + 1]);
+    }
+    Decoded { mm, mc }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layout_adds_up_to_sixty_seven() {
+        assert_eq!(MM_GENES + 1 + NEURONS * MC_GENES_PER_NEURON, GENOTYPE_LENGTH);
+    }
+
+    #[test]
+    fn extremes_map_to_the_ends_of_each_range() {
+        let c = ControllerConfig::default();
+        let lo = decode(&[0.0; GENOTYPE_LENGTH], &c);
+        let hi = decode(&[1.0; GENOTYPE_LENGTH], &c);
+        assert_eq!(lo.mm.weights[0], [-10.0, -10.0]);
+        assert_eq!(hi.mc.weights[5][5], 10.0);
+        assert_eq!((lo.mm.bias, hi.mm.bias), (-5.0, 5.0));
+        assert_eq!((lo.mm.gain, hi.mm.gain, lo.mc.gain, hi.mc.gain), (1.0, 13.0, 1.0, 13.0));
+        assert!((lo.mc.tau[0] - 0.1).abs() < 1e-15 && (hi.mc.tau[5] - 100.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn genes_land_where_the_layout_says() {
+        let c = ControllerConfig::default();
+        let mut g = [0.5; GENOTYPE_LENGTH];
+        g[3] = 1.0; // w_2R of MM
+        g[18] = 0.0; // MC gain
+        g[19 + 8 + 2] = 1.0; // neuron 2's weight from neuron 3
+        g[19 + 8 * 5 + 6] = 0.0; // neuron 6's tau
+        g[19 + 8 * 5 + 7] = 1.0; // neuron 6's bias
+        let d = decode(&g, &c);
+        assert_eq!(d.mm.weights[1][1], 10.0);
+        assert_eq!(d.mc.gain, 1.0);
+        assert_eq!(d.mc.weights[2][1], 10.0);
+        assert!((d.mc.tau[5] - 0.1).abs() < 1e-15);
+        assert_eq!(d.mc.bias[5], 5.0);
+        assert_eq!(d.mc.weights[0][0], 0.0);
+    }
+}
