@@ -8,6 +8,9 @@ the ``duet`` command line.
 
 from ._core import __version__
 from .config import Config, ConfigError
+from .evaluation import GENOTYPE_LENGTH, EvaluationResult, decode, evaluate, trial_order
+from .runs import Run, load_run
+from .store import RunStore, StoreError
 from .scripted import run_scripted
 from .simulation import ENVIRONMENTS, OUTCOMES, SENSORS, SimState, Simulation
 
@@ -15,6 +18,15 @@ __all__ = [
     "__version__",
     "Config",
     "ConfigError",
+    "EvaluationResult",
+    "GENOTYPE_LENGTH",
+    "Run",
+    "RunStore",
+    "StoreError",
+    "decode",
+    "evaluate",
+    "load_run",
+    "trial_order",
     "ENVIRONMENTS",
     "OUTCOMES",
     "SENSORS",

@@ -8,6 +8,7 @@ import sys
 import click
 
 from .config import Config, ConfigError
+from .store import StoreError
 
 
 def _config(preset: str, config_file: str | None, overrides: tuple[str, ...]) -> Config:
@@ -61,6 +62,139 @@ def scripted(trials: int, seed: int, as_json: bool, preset: str, config_file: st
     Console().print(table)
 
 
+threads_option = click.option("--threads", default=0, show_default=True, type=click.IntRange(min=0),
+                              help="Worker threads (0 = every core). Results do not depend on it.")
+
+
+class _Progress:
+    """A rich progress bar over every generation still to compute."""
+
+    def __init__(self, total: int, done: int):
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+        self.bar = Progress(
+            TextColumn("[bold]run {task.fields[run]}[/]"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("best {task.fields[best]:.3f}  mean {task.fields[mean]:.3f}"),
+            TextColumn("{task.fields[speed]}"), TimeRemainingColumn(), transient=False)
+        self.task = self.bar.add_task("evolve", total=total, completed=done, run="-", best=0.0, mean=0.0, speed="")
+
+    def __enter__(self):
+        self.bar.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        self.bar.__exit__(*exc)
+
+    def start(self, info) -> None:
+        self.bar.update(self.task, run=f"{info.run} (seed {info.seed})")
+
+    def __call__(self, info, stats, seconds) -> None:
+        self.bar.update(self.task, advance=1, best=stats["best"], mean=stats["mean"],
+                        speed=f"{seconds:.2f} s/gen")
+
+
+def _continue(out: str, threads: int) -> None:
+    from .runs import StopFlag, continue_runs
+    from .store import RunStore
+
+    with RunStore.open(out) as store:
+        runs = store.runs()
+    total = sum(r.generations for r in runs)
+    done = sum(min(r.done, r.generations) for r in runs)
+    with StopFlag().installed() as stop, _Progress(total, done) as progress:
+        finished = continue_runs(out, threads=threads, stop=stop, progress=progress, on_start=progress.start)
+    if finished:
+        click.echo(f"All runs finished; stored in {out}")
+    else:
+        click.echo(f"Stopped after the last complete generation; continue with: duet resume {out}")
+        sys.exit(130)
+
+
+@cli.command()
+@with_config_options
+@click.option("--generations", type=click.IntRange(min=1), help="Generations per run (default: ga.generations, 4800).")
+@click.option("--runs", default=1, show_default=True, type=click.IntRange(min=1), help="Independent runs, seeds S, S+1, ...")
+@click.option("--seed", default=1, show_default=True, type=click.IntRange(0, 2**63 - 1), help="Seed of the first run.")
+@threads_option
+@click.option("--out", type=click.Path(file_okay=False), help="Output directory (default: runs/evolve-DATE-TIME).")
+def evolve(preset, config_file, overrides, generations, runs, seed, threads, out) -> None:
+    """Run the genetic algorithm; every generation is stored as it completes (Ctrl-C stops
+    cleanly after the current one)."""
+    import time
+
+    from .runs import create_runs
+
+    config = _config(preset, config_file, overrides)
+    if generations:
+        config = config.with_updates({"ga": {"generations": generations}})
+    generations = config["ga.generations"]
+    out = out or time.strftime("runs/evolve-%Y%m%d-%H%M%S")
+    create_runs(out, config, runs, seed, generations)
+    click.echo(f"Evolving {runs} run(s) x {generations} generations into {out}")
+    _continue(out, threads)
+
+
+@cli.command()
+@click.argument("directory", type=click.Path(file_okay=False))
+@threads_option
+def resume(directory, threads) -> None:
+    """Continue every unfinished run in DIRECTORY, bit-identical to an uninterrupted run."""
+    _continue(directory, threads)
+
+
+@cli.command()
+@click.argument("directory", type=click.Path(file_okay=False))
+@threads_option
+@click.option("--every", default=1, show_default=True, type=click.IntRange(min=1),
+              help="Check every Nth generation only.")
+def verify(directory, threads, every) -> None:
+    """Re-evaluate stored best genotypes with their original random keys and confirm the
+    stored fitness to the bit."""
+    from .runs import verify_runs
+
+    failed = False
+    for r in verify_runs(directory, threads=threads, every=every):
+        if r.ok:
+            click.echo(f"run {r.run}: {r.checked} generation bests re-evaluated, all identical to the bit")
+        else:
+            failed = True
+            g, stored, again = r.mismatches[0]
+            click.echo(f"run {r.run}: {len(r.mismatches)} of {r.checked} differ; first at generation {g}: "
+                       f"stored {stored!r}, re-evaluated {again!r}", err=True)
+    if failed:
+        sys.exit(1)
+
+
+@cli.command("config")
+@with_config_options
+def show_config(preset, config_file, overrides) -> None:
+    """Print the full resolved configuration as commented TOML."""
+    click.echo(_config(preset, config_file, overrides).to_toml(), nl=False)
+
+
+@cli.command()
+@click.argument("directory", type=click.Path(file_okay=False))
+@click.option("--format", "fmt", type=click.Choice(["csv", "parquet"]), default="csv", show_default=True)
+@click.option("--out", type=click.Path(file_okay=False), help="Where to write (default: DIRECTORY/export).")
+def export(directory, fmt, out) -> None:
+    """Write the store's tables (runs, generations with best genotypes) as CSV or Parquet."""
+    from pathlib import Path
+
+    from .store import RunStore
+
+    target = Path(out or Path(directory) / "export")
+    target.mkdir(parents=True, exist_ok=True)
+    with RunStore.open(directory) as store:
+        for name in ("runs", "generations"):
+            frame = store.table(name)
+            path = target / f"{name}.{fmt}"
+            if fmt == "csv":
+                frame.to_csv(path, index=False)
+            else:
+                frame.to_parquet(path, index=False)
+            click.echo(f"{path}: {len(frame)} rows")
+
+
 def main() -> None:
     try:
         cli(standalone_mode=False)
@@ -70,7 +204,7 @@ def main() -> None:
     except click.ClickException as exc:
         click.echo(f"Error: {exc.format_message()}", err=True)
         sys.exit(exc.exit_code)
-    except (ConfigError, ValueError) as exc:
+    except (ConfigError, StoreError, ValueError) as exc:
         click.echo(f"Error: {exc}", err=True)
         sys.exit(2)
     except KeyboardInterrupt:

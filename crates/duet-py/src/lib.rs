@@ -1,6 +1,7 @@
 //! PyO3 glue for duet-core: conversions, errors and releasing the GIL. No simulation logic.
 
 mod errors;
+mod evolution;
 mod simulation;
 mod trace;
 
@@ -47,7 +48,12 @@ fn run_scripted<'py>(py: Python<'py>, trials: u32, seed: u64, config_json: Optio
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("GENOTYPE_LENGTH", duet_core::controller::GENOTYPE_LENGTH)?;
     m.add_class::<simulation::PySimulation>()?;
+    m.add_class::<evolution::PyEvolution>()?;
+    m.add_function(wrap_pyfunction!(evolution::decode, m)?)?;
+    m.add_function(wrap_pyfunction!(evolution::evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(evolution::trial_order, m)?)?;
     m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(resolve_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(config_schema, m)?)?;

@@ -1,0 +1,23 @@
+//! Times generations of the paper preset: `cargo run --release --example generation -- [GENS] [THREADS]`.
+
+use std::time::Instant;
+
+use duet_core::evolution::Evolution;
+use duet_core::Config;
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let gens: u32 = args.next().and_then(|a| a.parse().ok()).unwrap_or(5);
+    let threads: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(1);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let mut evo = Evolution::new(&Config::default(), 1);
+    let start = Instant::now();
+    let mut cycles = 0;
+    for _ in 0..gens {
+        let s = pool.install(|| evo.step());
+        cycles += s.cycles;
+        println!("gen {} best {:.3} mean {:.3}", s.generation, s.best, s.mean);
+    }
+    let secs = start.elapsed().as_secs_f64();
+    println!("{:.3} s/generation, {:.2e} robot-cycles/s on {threads} thread(s)", secs / gens as f64, 2.0 * cycles as f64 / secs);
+}
