@@ -58,3 +58,20 @@ fn the_reference_controller_needs_the_sound_channel() {
         }
     }
 }
+
+#[test]
+fn the_reference_controller_solves_sequences_with_robots_left_in_place() {
+    use duet_core::controller::ScriptedController;
+    use duet_core::task::evaluate_group;
+    let robot = ScriptedController::new(ScriptedParams::default());
+    let (mut wins, mut total) = (0, 0);
+    for k in 0..24u64 {
+        let mut order = Environment::ALL;
+        order.rotate_left((k % 4) as usize);
+        order.swap(1 + (k as usize / 4) % 3, 3 - (k as usize / 12));
+        let e = evaluate_group(&Config::default(), &mut [robot.clone(), robot.clone()], StreamKey::new(21, 0, k, 0), &order, None);
+        wins += e.trials.iter().filter(|t| t.outcome == Outcome::Success).count();
+        total += e.trials.len();
+    }
+    assert!(wins * 100 >= 95 * total, "{wins} of {total}");
+}

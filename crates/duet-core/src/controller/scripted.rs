@@ -14,6 +14,8 @@
 //!   anticlockwise, the left for clockwise), face the bar again and fall silent. When the
 //!   microphone hears silence both robots are ready: push straight ahead together, slip past
 //!   the arm's tip and stop once the bar is out of sight.
+//! - Left in place after a success, a robot sees its new side's light come on ahead of it when
+//!   the next trial starts, and begins again from phase 1.
 
 use std::f64::consts::FRAC_PI_2;
 
@@ -84,6 +86,7 @@ pub struct ScriptedController {
     on_black: bool,
     partner_on_black: bool,
     last_speaker: bool,
+    last_light: f64,
     light_on_zone: f64,
     last_seen_ahead: u32,
     random: u64,
@@ -99,6 +102,7 @@ impl ScriptedController {
             on_black: false,
             partner_on_black: false,
             last_speaker: false,
+            last_light: 0.0,
             light_on_zone: 0.0,
             last_seen_ahead: 0,
             random: 0,
@@ -156,6 +160,14 @@ impl ScriptedController {
         if in_phase_one && heard && !self.last_speaker {
             self.partner_on_black = true;
         }
+        // beyond the door L3 is behind: a light appearing ahead is the next trial's phase 1
+        let past_door = matches!(self.mode, Mode::Push | Mode::Stopped);
+        if past_door && light - self.last_light > 0.25 {
+            let last_speaker = self.last_speaker;
+            *self = ScriptedController::new(self.p);
+            self.last_speaker = last_speaker;
+        }
+        self.last_light = light;
         self.counter += 1;
         let (wheels, speaker) = match self.mode {
             Mode::SeekZone => {
