@@ -1,0 +1,102 @@
+import numpy as np
+import pytest
+
+import acoustic_duet as ad
+
+TINY = {"ga": {"population": 8, "parents": 6, "elite": 2}, "evaluation": {"trials_per_environment": 1}}
+
+
+def genotypes(n, seed=0):
+    return np.random.default_rng(seed).uniform(size=(n, ad.GENOTYPE_LENGTH))
+
+
+def test_genotype_length_and_decode_ranges():
+    assert ad.GENOTYPE_LENGTH == 67
+    lo, hi = ad.decode(np.zeros(67)), ad.decode(np.ones(67))
+    assert lo["mm_weights"].shape == (8, 2) and lo["mc_weights"].shape == (6, 6)
+    assert lo["mm_weights"].min() == -10 and hi["mc_weights"].max() == 10
+    assert (lo["mm_bias"], hi["mm_bias"]) == (-5, 5)
+    assert (lo["mc_gain"], hi["mc_gain"]) == (1, 13)
+    assert np.allclose(lo["mc_tau"], 0.1) and np.allclose(hi["mc_tau"], 100)
+    mid = ad.decode(np.full(67, 0.5))
+    assert np.allclose(mid["mc_weights"], 0) and np.allclose(mid["mc_tau"], 10 ** 0.5)
+
+
+def test_evaluate_returns_fitness_and_one_row_per_trial():
+    g = genotypes(5)
+    result = ad.evaluate(g, seed=3, generation=2)
+    assert result.fitness.shape == (5,) and result.fitness.dtype == np.float64
+    t = result.trials
+    assert len(t) == 5 * 8
+    assert list(t.columns) == ["genotype", "trial", "environment", "outcome", "cycles",
+                               "a0", "b0", "c0", "a1", "b1", "c1", "F"]
+    assert set(t.environment) <= set(ad.ENVIRONMENTS)
+    assert (t.groupby("genotype").environment.value_counts() == 2).all(), "two trials per environment"
+    assert np.allclose(t.groupby("genotype").F.mean().to_numpy(), result.fitness)
+    assert ((t.F >= 0) & (t.F <= 3.4)).all()
+    order = ad.trial_order(3, 2)
+    assert list(t[t.genotype == 0].environment) == order, "the generation's shared order"
+    assert list(t[t.genotype == 4].environment) == order
+
+
+def test_evaluate_is_the_same_on_one_and_two_threads():
+    g = genotypes(6, seed=1)
+    a = ad.evaluate(g, seed=1, generation=7, threads=1)
+    b = ad.evaluate(g, seed=1, generation=7, threads=2)
+    assert a.fitness.tobytes() == b.fitness.tobytes()
+    assert a.trials.equals(b.trials)
+
+
+def test_evaluate_keys_and_order_change_the_draws():
+    g = genotypes(1, seed=2)
+    base = ad.evaluate(g, seed=1, generation=0).fitness[0]
+    assert ad.evaluate(g, seed=1, generation=0).fitness[0] == base
+    fixed = ad.evaluate(g, seed=1, generation=0, order=["E00", "E11"])
+    assert len(fixed.trials) == 2 and list(fixed.trials.environment) == ["E00", "E11"]
+    shifted = ad.evaluate(g, seed=1, generation=0, indices=[5]).trials
+    assert not shifted.equals(ad.evaluate(g, seed=1, generation=0).trials)
+
+
+@pytest.mark.parametrize("bad, fragment", [
+    (np.zeros((3, 66)), r"shape \(3, 66\)"),
+    (np.zeros((2, 3, 67)), "shape"),
+    (np.full((1, 67), np.nan), "NaN"),
+    (np.full((1, 67), 1.5), "outside"),
+    ("abc", "genotypes"),
+])
+def test_evaluate_rejects_bad_genotypes(bad, fragment):
+    with pytest.raises(ValueError, match=fragment):
+        ad.evaluate(bad)
+
+
+def test_evaluate_rejects_bad_arguments():
+    g = genotypes(1)
+    with pytest.raises(ValueError, match="order"):
+        ad.evaluate(g, order=["E10", "E22"])
+    with pytest.raises(ValueError, match="seed"):
+        ad.evaluate(g, seed=-1)
+    with pytest.raises(ValueError, match="threads"):
+        ad.evaluate(g, threads=-2)
+    with pytest.raises(ValueError, match="genotype"):
+        ad.decode(np.zeros(12))
+
+
+@pytest.mark.parametrize("overrides, fragment", [
+    (["ga.population=3"], "ga.population"),
+    (["ga.elite=80"], "ga.elite"),
+    (["ga.crossover_probability=1.5"], "ga.crossover_probability"),
+    (["ga.mutation_probability=-0.1"], "ga.mutation_probability"),
+    (["trial.dt=0"], "trial.dt"),
+    (["fitness.phase2_shaping=\"wiggle\""], "fitness.phase2_shaping"),
+    (["ga.population=\"many\""], "ga.population"),
+])
+def test_impossible_ga_and_fitness_settings_name_their_field(overrides, fragment):
+    with pytest.raises(ad.ConfigError, match=fragment):
+        ad.Config().with_overrides(overrides)
+
+
+def test_every_shaping_variant_runs():
+    g = genotypes(2, seed=4)
+    for shaping in ("push_point", "door", "goal_distance"):
+        c = ad.Config({"fitness": {"phase2_shaping": shaping}})
+        assert ad.evaluate(g, c).fitness.shape == (2,)
