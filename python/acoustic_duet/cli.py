@@ -195,6 +195,29 @@ def export(directory, fmt, out) -> None:
             click.echo(f"{path}: {len(frame)} rows")
 
 
+@cli.command()
+@click.option("--threads", default=0, show_default=True, type=click.IntRange(min=0),
+              help="Threads for the parallel measurement (0 = every core).")
+@click.option("--generations", default=3, show_default=True, type=click.IntRange(min=1),
+              help="Generations of the bench population evaluated per measurement.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def bench(threads, generations, as_json) -> None:
+    """Measure simulation speed, scaling and memory; project the full 10 x 4800 experiment."""
+    from .bench import run_bench
+
+    r = run_bench(threads, generations)
+    if as_json:
+        click.echo(json.dumps(r, indent=2))
+        return
+    click.echo(f"robot-cycles/s, 1 thread:      {r['robot_cycles_per_second_1_thread']:,.0f}")
+    click.echo(f"robot-cycles/s, {r['threads']} threads:     {r['robot_cycles_per_second_all_threads']:,.0f}"
+               f"  (x{r['scaling']:.2f})")
+    click.echo(f"seconds per generation:        {r['seconds_per_generation']:.4f}"
+               f"  ({r['mean_cycles_per_trial']:.0f} cycles per trial)")
+    click.echo(f"peak RSS of duet evolve:       {r['peak_rss_mb']:.1f} MB")
+    click.echo(f"projected 10 x 4800 run:       {r['projected_full_experiment_seconds'] / 60:.1f} min")
+
+
 def main() -> None:
     try:
         cli(standalone_mode=False)

@@ -1,4 +1,6 @@
-//! Times generations of the paper preset: `cargo run --release --example generation -- [GENS] [THREADS]`.
+//! Times generations of the paper preset:
+//! `cargo run --release --example generation -- [GENS] [THREADS] [bench]`; with `bench` it
+//! starts from the fixed evolved population that `duet bench` uses.
 
 use std::time::Instant;
 
@@ -10,7 +12,22 @@ fn main() {
     let gens: u32 = args.next().and_then(|a| a.parse().ok()).unwrap_or(5);
     let threads: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(1);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    let mut evo = Evolution::new(&Config::default(), 1);
+    let mut evo = if args.next().as_deref() == Some("bench") {
+        let raw = include_bytes!("../../../python/acoustic_duet/data/bench_population.f64");
+        let pop = raw
+            .chunks_exact(8 * 67)
+            .map(|row| {
+                let mut g = [0.0; 67];
+                for (k, x) in row.chunks_exact(8).enumerate() {
+                    g[k] = f64::from_le_bytes(x.try_into().unwrap());
+                }
+                g
+            })
+            .collect();
+        Evolution::resume(&Config::default(), 1, 1000, pop).unwrap()
+    } else {
+        Evolution::new(&Config::default(), 1)
+    };
     let start = Instant::now();
     let mut cycles = 0;
     for _ in 0..gens {

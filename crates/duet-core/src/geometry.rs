@@ -31,7 +31,13 @@ impl Vec2 {
     }
 
     pub fn norm(self) -> f64 {
-        self.x.hypot(self.y)
+        // plain sqrt: hypot's overflow guard costs much and values here are a few metres at most
+        self.norm_sq().sqrt()
+    }
+
+    /// Rotated by the angle whose unit vector is `by` (cos, sin).
+    pub fn rotated(self, by: Vec2) -> Vec2 {
+        Vec2::new(self.x * by.x - self.y * by.y, self.x * by.y + self.y * by.x)
     }
 
     pub fn norm_sq(self) -> f64 {
@@ -85,6 +91,11 @@ impl CentredSegment {
         Self { dir: Vec2::from_angle(angle), half_length }
     }
 
+    /// Distance from `p` to the segment, squared.
+    pub fn distance_sq(&self, p: Vec2) -> f64 {
+        (p - self.point_at(self.nearest_s(p))).norm_sq()
+    }
+
     /// Signed position along the segment of the point nearest to `p`.
     pub fn nearest_s(&self, p: Vec2) -> f64 {
         p.dot(self.dir).clamp(-self.half_length, self.half_length)
@@ -104,6 +115,9 @@ pub fn ray_circle(origin: Vec2, dir: Vec2, centre: Vec2, radius: f64) -> Option<
     let oc = origin - centre;
     let b = oc.dot(dir);
     let c = oc.norm_sq() - radius * radius;
+    if b > 0.0 && c > 0.0 {
+        return None; // outside and heading away
+    }
     let disc = b * b - c;
     if disc < 0.0 {
         return None;
@@ -125,6 +139,9 @@ pub fn ray_centred_box(origin: Vec2, dir: Vec2, axis: Vec2, half_length: f64, ha
     let normal = axis.perp();
     let o = [origin.dot(axis), origin.dot(normal)];
     let d = [dir.dot(axis), dir.dot(normal)];
+    if (o[1] > half_width && d[1] >= 0.0) || (o[1] < -half_width && d[1] <= 0.0) {
+        return None; // beside the box's long face and heading away from it
+    }
     let half = [half_length, half_width];
     let (mut t_in, mut t_out) = (0.0f64, f64::INFINITY);
     for k in 0..2 {
@@ -135,8 +152,13 @@ pub fn ray_centred_box(origin: Vec2, dir: Vec2, axis: Vec2, half_length: f64, ha
         } else {
             let a = (-half[k] - o[k]) / d[k];
             let b = (half[k] - o[k]) / d[k];
-            t_in = t_in.max(a.min(b));
-            t_out = t_out.min(a.max(b));
+            let (near, far) = if a < b { (a, b) } else { (b, a) };
+            if near > t_in {
+                t_in = near;
+            }
+            if far < t_out {
+                t_out = far;
+            }
         }
     }
     (t_in <= t_out).then_some(t_in)
@@ -153,10 +175,29 @@ pub fn ray_inner_box(origin: Vec2, dir: Vec2, hx: f64, hy: f64) -> f64 {
             f64::INFINITY
         }
     };
-    along(origin.x, dir.x, hx).min(along(origin.y, dir.y, hy)).max(0.0)
+    let (tx, ty) = (along(origin.x, dir.x, hx), along(origin.y, dir.y, hy));
+    let t = if tx < ty { tx } else { ty };
+    if t > 0.0 {
+        t
+    } else {
+        0.0
+    }
 }
 
-/// Wraps an angle into (-pi, pi].
+/// Wraps an angle that is at most one turn outside (-pi, pi] back into it (cheap; for headings
+/// that change by small steps).
+pub fn wrap_near(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if a > PI {
+        a - TAU
+    } else if a <= -PI {
+        a + TAU
+    } else {
+        a
+    }
+}
+
+/// Wraps any angle into (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     let r = a.rem_euclid(TAU);

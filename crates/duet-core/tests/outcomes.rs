@@ -90,7 +90,7 @@ fn two_robots_pushing_the_allowed_way_open_the_door_and_cross() {
     let mut widest: f64 = 0.0;
     let outcome = loop {
         let o = seq.step(&[AHEAD, AHEAD], [false; 2]);
-        widest = widest.max(seq.world.door_angle);
+        widest = widest.max(seq.world.door_angle());
         if let Some(o) = o {
             break o;
         }
@@ -107,7 +107,7 @@ fn the_mirror_pair_opens_it_clockwise() {
     let mut seq = scene(Environment::E11, Phase::Two, poses);
     let (outcome, _) = run_constant(&mut seq, [AHEAD, AHEAD]);
     assert_eq!(outcome, Outcome::Success);
-    assert!(seq.world.door_angle < -50f64.to_radians());
+    assert!(seq.world.door_angle() < -50f64.to_radians());
 }
 
 #[test]
@@ -115,7 +115,7 @@ fn pushing_the_wrong_way_leaves_it_shut() {
     for env in [Environment::E00, Environment::E11] {
         let mut seq = scene(env, Phase::Two, anticlockwise_pushers());
         assert_eq!(run_constant(&mut seq, [AHEAD, AHEAD]), (Outcome::Timeout, 900));
-        assert_eq!(seq.world.door_angle, 0.0);
+        assert_eq!(seq.world.door_angle(), 0.0);
     }
 }
 
@@ -127,7 +127,7 @@ fn one_robot_alone_never_turns_it() {
         wheels[pusher] = [6.5, 6.5];
         wheels[idle] = STILL;
         assert_eq!(run_constant(&mut seq, wheels), (Outcome::Timeout, 900));
-        assert_eq!(seq.world.door_angle, 0.0);
+        assert_eq!(seq.world.door_angle(), 0.0);
     }
 }
 
@@ -137,7 +137,7 @@ fn the_door_is_locked_in_phase_one() {
     for _ in 0..100 {
         seq.step(&[AHEAD, AHEAD], [false; 2]);
     }
-    assert_eq!(seq.world.door_angle, 0.0);
+    assert_eq!(seq.world.door_angle(), 0.0);
 }
 
 #[test]
@@ -147,7 +147,7 @@ fn after_a_success_robots_stay_and_after_a_failure_they_are_replaced() {
     let ended = seq.world.poses;
     seq.next_trial(Environment::E00);
     assert_eq!(seq.world.poses, ended);
-    assert_eq!(seq.world.door_angle, 0.0, "the door is closed again");
+    assert_eq!(seq.world.door_angle(), 0.0, "the door is closed again");
     assert_eq!(seq.trial.start_sides, [duet_core::sim::Side::Upper, duet_core::sim::Side::Lower]);
     // stand still: a timeout, after which the robots are placed anew near L3
     assert_eq!(run_constant(&mut seq, [STILL, STILL]).0, Outcome::Timeout);

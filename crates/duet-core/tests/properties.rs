@@ -47,12 +47,12 @@ fn check_invariants(w: &World) -> Result<(), TestCaseError> {
     let [a, b] = w.poses.map(|p| p.position);
     for p in [a, b] {
         prop_assert!(p.x.abs() <= 25.0 - 5.8 + 1e-9 && p.y.abs() <= 60.0 - 5.8 + 1e-9, "left the arena: {p:?}");
-        let d = w.door.axis(w.door_angle).distance(p);
+        let d = w.door_axis().distance(p);
         prop_assert!(d >= w.door.clearance - 1e-6, "inside the door: {p:?} at {d}");
     }
     prop_assert!((a - b).norm() >= 11.6 - 1e-6, "overlap: {a:?} {b:?}");
     let sign = w.environment.rotation().sign();
-    prop_assert!(sign * w.door_angle >= 0.0 && sign * w.door_angle <= w.door.max_angle + 1e-12);
+    prop_assert!(sign * w.door_angle() >= 0.0 && sign * w.door_angle() <= w.door.max_angle + 1e-12);
     Ok(())
 }
 
@@ -64,14 +64,14 @@ fn run(mut w: World, commands: &[(u8, [[f64; 2]; 2])], seed: u64) -> Result<u32,
             let before = w.clone();
             w.step(wheels, [false; 2], &mut rng);
             check_invariants(&w)?;
-            if w.door_angle != before.door_angle {
+            if w.door_angle() != before.door_angle() {
                 turned += 1;
                 let sign = w.environment.rotation().sign();
                 prop_assert!(before.phase == Phase::Two, "turned in phase 1");
-                prop_assert!((w.door_angle - before.door_angle) * sign > 0.0, "turned the wrong way");
+                prop_assert!((w.door_angle() - before.door_angle()) * sign > 0.0, "turned the wrong way");
                 for p in before.poses {
                     prop_assert!(
-                        before.door.touching_arm(before.door_angle, p.position).is_some(),
+                        before.door.touching_arm(before.door_axis(), p.position).is_some(),
                         "turned while a robot was not on the bar: {p:?}"
                     );
                 }

@@ -87,8 +87,8 @@ impl PySimulation {
         d.set_item("cycle", t.cycle)?;
         d.set_item("phase", w.phase.number())?;
         d.set_item("lights", w.phase.lights())?;
-        d.set_item("door_angle", w.door_angle)?;
-        let poses = w.poses.iter().flat_map(|p| [p.position.x, p.position.y, p.heading]);
+        d.set_item("door_angle", w.door_angle())?;
+        let poses = w.poses.iter().flat_map(|p| [p.position.x, p.position.y, p.heading()]);
         d.set_item("poses", PyArray1::from_iter(py, poses).reshape([2, 3])?)?;
         d.set_item("zone_done", t.zone_done)?;
         d.set_item("outcome", t.outcome.map(|o| o.name()))?;

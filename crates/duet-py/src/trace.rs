@@ -30,7 +30,7 @@ pub fn trace_columns<'py>(py: Python<'py>, trace: &Trace) -> PyResult<Bound<'py,
     for i in 0..2 {
         f64_col(&format!("r{i}_x"), &|r| r.poses[i].position.x)?;
         f64_col(&format!("r{i}_y"), &|r| r.poses[i].position.y)?;
-        f64_col(&format!("r{i}_heading"), &|r| r.poses[i].heading)?;
+        f64_col(&format!("r{i}_heading"), &|r| r.poses[i].heading())?;
         for (k, name) in SENSOR_NAMES.iter().enumerate() {
             f64_col(&format!("r{i}_{name}"), &|r| r.readings[i][k])?;
         }

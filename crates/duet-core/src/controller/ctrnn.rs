@@ -6,11 +6,14 @@
 //! integrated with forward Euler. Neuron 1 takes the floor sensor, neuron 2 the microphone;
 //! neuron 5 drives the speaker and neuron 6 the categorisation signal Sc.
 
+use crate::controller::exp::exp;
+
 pub const NEURONS: usize = 6;
 
+/// The logistic function, with the crate's portable [`exp`].
 #[inline]
 pub fn sigmoid(x: f64) -> f64 {
-    1.0 / (1.0 + (-x).exp())
+    1.0 / (1.0 + exp(-x))
 }
 
 /// MC's genetically set parameters.
@@ -67,10 +70,8 @@ impl Ctrnn {
             next[i] += self.rate[i] * drive;
         }
         self.y = next;
-        CtrnnOutput {
-            speaker: sigmoid(self.y[4] + p.bias[4]) >= 0.5,
-            sc: sigmoid(self.y[5] + p.bias[5]) >= 0.5,
-        }
+        // sigma(x) >= 0.5 exactly when x >= 0
+        CtrnnOutput { speaker: self.y[4] + p.bias[4] >= 0.0, sc: self.y[5] + p.bias[5] >= 0.0 }
     }
 }
 
@@ -99,6 +100,13 @@ mod tests {
         assert_eq!(out.sc, sigmoid(y6 + 0.2) >= 0.5);
         net.reset();
         assert_eq!(net.y, [0.0; NEURONS]);
+    }
+
+    #[test]
+    fn sigmoid_saturates_cleanly() {
+        assert_eq!(sigmoid(-800.0), 0.0);
+        assert_eq!(sigmoid(800.0), 1.0);
+        assert_eq!(sigmoid(0.0), 0.5);
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! nothing of the world's state.
 
 pub mod ctrnn;
+pub mod exp;
 pub mod genotype;
 pub mod network;
 pub mod reactive;

@@ -2,7 +2,7 @@
 
 use crate::controller::ctrnn::Ctrnn;
 use crate::controller::genotype::{decode, Genotype};
-use crate::controller::reactive::{ReactiveParams, INPUTS};
+use crate::controller::reactive::{Reactive, INPUTS};
 use crate::controller::{Action, Controller};
 use crate::config::Config;
 use crate::sim::sensors::{Readings, AL1, FS, IR1, SI};
@@ -10,14 +10,14 @@ use crate::sim::sensors::{Readings, AL1, FS, IR1, SI};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Network {
     pub mc: Ctrnn,
-    pub mm: ReactiveParams,
+    pub mm: Reactive,
     max_speed: f64,
 }
 
 impl Network {
     pub fn from_genotype(genes: &Genotype, config: &Config) -> Self {
         let d = decode(genes, &config.controller);
-        Self { mc: Ctrnn::new(d.mc, config.trial.dt), mm: d.mm, max_speed: config.robot.max_wheel_speed }
+        Self { mc: Ctrnn::new(d.mc, config.trial.dt), mm: Reactive::new(d.mm), max_speed: config.robot.max_wheel_speed }
     }
 }
 

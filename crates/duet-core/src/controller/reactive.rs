@@ -18,11 +18,49 @@ pub struct ReactiveParams {
 impl ReactiveParams {
     /// Wheel speeds (left, right) for `inputs`, between -max_speed and +max_speed.
     pub fn wheels(&self, inputs: &[f64; INPUTS], max_speed: f64) -> [f64; 2] {
-        let mut y = [0.0; 2];
+        Reactive::new(*self).wheels(inputs, max_speed)
+    }
+}
+
+/// MM ready to run: most inputs are often exactly 0 (nothing in IR range, a light behind) and
+/// Sc is 0 or 1, so the motor potentials for all-zero inputs and the firing at 0 and 1 are
+/// computed once; each cycle only the non-zero inputs cost a sigmoid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reactive {
+    params: ReactiveParams,
+    firing_at_zero: f64,
+    firing_at_one: f64,
+    /// y_k when every input is 0.
+    base: [f64; 2],
+}
+
+impl Reactive {
+    pub fn new(params: ReactiveParams) -> Self {
+        let firing_at_zero = sigmoid(params.bias);
+        let firing_at_one = sigmoid(params.gain + params.bias);
+        let mut base = [0.0; 2];
+        for w in &params.weights {
+            base[0] += w[0] * firing_at_zero;
+            base[1] += w[1] * firing_at_zero;
+        }
+        Self { params, firing_at_zero, firing_at_one, base }
+    }
+
+    pub fn params(&self) -> &ReactiveParams {
+        &self.params
+    }
+
+    pub fn wheels(&self, inputs: &[f64; INPUTS], max_speed: f64) -> [f64; 2] {
+        let p = &self.params;
+        let mut y = self.base;
         for (j, &input) in inputs.iter().enumerate() {
-            let firing = sigmoid(self.gain * input + self.bias);
-            y[0] += self.weights[j][0] * firing;
-            y[1] += self.weights[j][1] * firing;
+            if input == 0.0 {
+                continue;
+            }
+            let firing = if input == 1.0 { self.firing_at_one } else { sigmoid(p.gain * input + p.bias) };
+            let change = firing - self.firing_at_zero;
+            y[0] += p.weights[j][0] * change;
+            y[1] += p.weights[j][1] * change;
         }
         y.map(|v| 2.0 * max_speed * sigmoid(v) - max_speed)
     }
@@ -49,6 +87,24 @@ mod tests {
         let _ = f_rest;
         assert!((w[0] - (13.0 * sigmoid(y_left) - 6.5)).abs() < 1e-12);
         assert!((w[1] - (13.0 * sigmoid(y_right) - 6.5)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_cached_form_agrees_with_the_direct_sum() {
+        let mut p = ReactiveParams { bias: 0.7, gain: 4.0, ..Default::default() };
+        for (j, w) in p.weights.iter_mut().enumerate() {
+            *w = [j as f64 - 3.5, 2.0 - j as f64 * 0.3];
+        }
+        let inputs = [0.0, 0.3, 1.0, 0.0, 0.9, 0.0, 0.45, 1.0];
+        let mut y = [0.0; 2];
+        for (j, &i) in inputs.iter().enumerate() {
+            let f = sigmoid(p.gain * i + p.bias);
+            y[0] += p.weights[j][0] * f;
+            y[1] += p.weights[j][1] * f;
+        }
+        let direct = y.map(|v| 13.0 * sigmoid(v) - 6.5);
+        let cached = Reactive::new(p).wheels(&inputs, 6.5);
+        assert!((direct[0] - cached[0]).abs() < 1e-12 && (direct[1] - cached[1]).abs() < 1e-12);
     }
 
     #[test]

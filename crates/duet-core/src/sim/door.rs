@@ -67,8 +67,7 @@ impl Door {
     }
 
     /// The arm a robot centred at `p` touches, if any (MODEL 5.4).
-    pub fn touching_arm(&self, angle: f64, p: Vec2) -> Option<Arm> {
-        let axis = self.axis(angle);
+    pub fn touching_arm(&self, axis: &CentredSegment, p: Vec2) -> Option<Arm> {
         let s = axis.nearest_s(p);
         if (p - axis.point_at(s)).norm() > self.touch_distance {
             None
@@ -82,8 +81,7 @@ impl Door {
     }
 
     /// How a robot at `p` commanding `displacement` presses on the bar, if it does (MODEL 2.4).
-    fn press(&self, angle: f64, p: Vec2, displacement: Vec2) -> Option<Press> {
-        let axis = self.axis(angle);
+    fn press(&self, axis: &CentredSegment, p: Vec2, displacement: Vec2) -> Option<Press> {
         let s = axis.nearest_s(p);
         let contact = axis.point_at(s);
         let towards = contact - p;
@@ -105,20 +103,20 @@ impl Door {
     /// The door's angle after this cycle's pushes. It turns only when both robots press with
     /// the torque sign `rotation` allows, as far as the slower contact point goes, never past
     /// `max_angle` and never sweeping into a robot's body.
-    pub fn turned(&self, angle: f64, rotation: Rotation, centres: [Vec2; 2], displacements: [Vec2; 2]) -> f64 {
+    pub fn turned(&self, angle: f64, axis: &CentredSegment, rotation: Rotation, centres: [Vec2; 2], displacements: [Vec2; 2]) -> f64 {
         let sign = rotation.sign();
-        let presses = [0, 1].map(|i| self.press(angle, centres[i], displacements[i]));
+        let presses = [0, 1].map(|i| self.press(axis, centres[i], displacements[i]));
         let (Some(a), Some(b)) = (presses[0], presses[1]) else {
             return angle;
         };
-        if a.torque_sign != sign || b.torque_sign != sign {
+        if a.torque_sign != sign || b.torque_sign != sign || angle * sign >= self.max_angle {
             return angle;
         }
         let limit = sign * self.max_angle;
         let mut step = (a.normal_push / a.lever).min(b.normal_push / b.lever);
         for _ in 0..=self.sweep_halvings {
             let candidate = if sign > 0.0 { (angle + step).min(limit) } else { (angle - step).max(limit) };
-            if self.clear_of(angle, candidate, &centres) {
+            if self.clear_of(axis, &self.axis(candidate), &centres) {
                 return candidate;
             }
             step *= 0.5;
@@ -127,8 +125,7 @@ impl Door {
     }
 
     /// Whether turning from `from` to `to` keeps every robot's body off the bar.
-    fn clear_of(&self, from: f64, to: f64, centres: &[Vec2; 2]) -> bool {
-        let (old, new) = (self.axis(from), self.axis(to));
+    fn clear_of(&self, old: &CentredSegment, new: &CentredSegment, centres: &[Vec2; 2]) -> bool {
         centres.iter().all(|&p| {
             let d = new.distance(p);
             d >= self.clearance - 1e-9 || d >= old.distance(p)
@@ -137,8 +134,7 @@ impl Door {
 
     /// Where a robot heading from `from` to `target` ends up when the bar blocks it: the part
     /// of its motion into the bar is removed, so it slides along (MODEL 2.6).
-    pub fn slide(&self, angle: f64, target: Vec2) -> Vec2 {
-        let axis = self.axis(angle);
+    pub fn slide(&self, axis: &CentredSegment, target: Vec2) -> Vec2 {
         let nearest = axis.point_at(axis.nearest_s(target));
         let out = target - nearest;
         let d = out.norm();
@@ -165,10 +161,10 @@ mod tests {
     #[test]
     fn touching_assigns_the_arm_by_the_nearest_point() {
         let d = door();
-        assert_eq!(d.touching_arm(0.0, Vec2::new(12.0, -6.39)), Some(Arm::East));
-        assert_eq!(d.touching_arm(0.0, Vec2::new(-3.0, 6.3)), Some(Arm::West));
-        assert_eq!(d.touching_arm(0.0, Vec2::new(12.0, -6.5)), None);
-        assert_eq!(d.touching_arm(FRAC_PI_2, Vec2::new(6.3, 10.0)), Some(Arm::East));
+        assert_eq!(d.touching_arm(&d.axis(0.0), Vec2::new(12.0, -6.39)), Some(Arm::East));
+        assert_eq!(d.touching_arm(&d.axis(0.0), Vec2::new(-3.0, 6.3)), Some(Arm::West));
+        assert_eq!(d.touching_arm(&d.axis(0.0), Vec2::new(12.0, -6.5)), None);
+        assert_eq!(d.touching_arm(&d.axis(FRAC_PI_2), Vec2::new(6.3, 10.0)), Some(Arm::East));
     }
 
     #[test]
@@ -176,30 +172,30 @@ mod tests {
         let d = door();
         // lower robot on the east arm pushing up, upper robot on the west arm pushing down
         let centres = [Vec2::new(12.0, -6.3), Vec2::new(-10.0, 6.3)];
-        let angle = d.turned(0.0, Rotation::Anticlockwise, centres, [UP, DOWN]);
+        let angle = d.turned(0.0, &d.axis(0.0), Rotation::Anticlockwise, centres, [UP, DOWN]);
         assert!((angle - 0.5 / 12.0).abs() < 1e-12, "{angle}");
         // the same pushes in a clockwise environment leave it shut
-        assert_eq!(d.turned(0.0, Rotation::Clockwise, centres, [UP, DOWN]), 0.0);
+        assert_eq!(d.turned(0.0, &d.axis(0.0), Rotation::Clockwise, centres, [UP, DOWN]), 0.0);
     }
 
     #[test]
     fn one_robot_alone_never_turns_it() {
         let d = door();
         let centres = [Vec2::new(12.0, -6.3), Vec2::new(-10.0, 20.0)];
-        assert_eq!(d.turned(0.0, Rotation::Anticlockwise, centres, [UP, DOWN]), 0.0);
+        assert_eq!(d.turned(0.0, &d.axis(0.0), Rotation::Anticlockwise, centres, [UP, DOWN]), 0.0);
     }
 
     #[test]
     fn clockwise_pair_turns_it_clockwise_and_it_stops_at_ninety_degrees() {
         let d = door();
         let centres = [Vec2::new(-12.0, -6.3), Vec2::new(12.0, 6.3)];
-        let angle = d.turned(0.0, Rotation::Clockwise, centres, [UP, DOWN]);
+        let angle = d.turned(0.0, &d.axis(0.0), Rotation::Clockwise, centres, [UP, DOWN]);
         assert!(angle < 0.0);
         let near_open = -d.max_angle + 0.01;
         // by now the lower robot's arm points up and the upper robot's points down
         let centres = [Vec2::new(-6.3, 12.0), Vec2::new(6.3, -12.0)];
         let pushes = [Vec2::new(0.6, 0.0), Vec2::new(-0.6, 0.0)];
-        assert_eq!(d.turned(near_open, Rotation::Clockwise, centres, pushes), -d.max_angle);
+        assert_eq!(d.turned(near_open, &d.axis(near_open), Rotation::Clockwise, centres, pushes), -d.max_angle);
     }
 
     #[test]
@@ -209,15 +205,15 @@ mod tests {
         let centres = [Vec2::new(12.0, -6.3), Vec2::new(-10.0, -6.31)];
         let pushes = [UP, Vec2::new(0.0, 0.5)];
         // robot 1 presses up on the west arm: clockwise torque, so the pair disagrees anyway
-        assert_eq!(d.turned(0.0, Rotation::Anticlockwise, centres, pushes), 0.0);
-        assert!(!d.clear_of(0.0, 0.1, &[Vec2::new(-10.0, -6.3), Vec2::new(0.0, 40.0)]));
+        assert_eq!(d.turned(0.0, &d.axis(0.0), Rotation::Anticlockwise, centres, pushes), 0.0);
+        assert!(!d.clear_of(&d.axis(0.0), &d.axis(0.1), &[Vec2::new(-10.0, -6.3), Vec2::new(0.0, 40.0)]));
     }
 
     #[test]
     fn slide_removes_the_motion_into_the_bar() {
         let d = door();
-        let p = d.slide(0.0, Vec2::new(5.0, -6.0));
+        let p = d.slide(&d.axis(0.0), Vec2::new(5.0, -6.0));
         assert!((p.y + 6.3).abs() < 1e-12 && (p.x - 5.0).abs() < 1e-12);
-        assert_eq!(d.slide(0.0, Vec2::new(5.0, -8.0)), Vec2::new(5.0, -8.0));
+        assert_eq!(d.slide(&d.axis(0.0), Vec2::new(5.0, -8.0)), Vec2::new(5.0, -8.0));
     }
 }

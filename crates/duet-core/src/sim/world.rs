@@ -2,7 +2,7 @@
 //! It knows nothing of controllers or of the trial's rules; [`crate::task`] drives it.
 
 use crate::config::Config;
-use crate::geometry::{wrap_angle, Vec2};
+use crate::geometry::{CentredSegment, Vec2};
 use crate::rng::Stream;
 use crate::sim::arena::{Arena, Environment, Phase};
 use crate::sim::door::Door;
@@ -33,7 +33,9 @@ pub struct World {
     pub environment: Environment,
     pub phase: Phase,
     /// Radians from horizontal, anticlockwise positive.
-    pub door_angle: f64,
+    door_angle: f64,
+    /// The bar's axis at `door_angle`, kept so that sensing and contacts need no trigonometry.
+    door_axis: CentredSegment,
     pub poses: [Pose; 2],
     /// What each speaker did at the last cycle: the microphones hear it at this one.
     pub speakers: [bool; 2],
@@ -45,9 +47,11 @@ impl World {
     pub fn new(config: &Config, environment: Environment) -> Self {
         let arena = Arena::new(&config.arena);
         let far = arena.half_length / 2.0;
+        let door = Door::new(config);
         Self {
             arena,
-            door: Door::new(config),
+            door_axis: door.axis(0.0),
+            door,
             sensors: Sensors::new(config),
             motion: Motion {
                 wheel_separation: config.robot.wheel_separation,
@@ -64,6 +68,24 @@ impl World {
             poses: [Pose::new(0.0, -far, 0.0), Pose::new(0.0, far, 0.0)],
             speakers: [false; 2],
         }
+    }
+
+    pub fn door_angle(&self) -> f64 {
+        self.door_angle
+    }
+
+    pub fn door_axis(&self) -> &CentredSegment {
+        &self.door_axis
+    }
+
+    pub fn set_door_angle(&mut self, angle: f64) {
+        self.door_angle = angle;
+        self.door_axis = self.door.axis(angle);
+    }
+
+    /// The arm of the door robot `i` touches, if any.
+    pub fn touching_arm(&self, i: usize) -> Option<crate::sim::door::Arm> {
+        self.door.touching_arm(&self.door_axis, self.poses[i].position)
     }
 
     /// The microphone reading: any speaker, a robot's own included, on at the last cycle.
@@ -83,7 +105,7 @@ impl World {
     /// Why robot `i` cannot stand at `pose`, if it cannot.
     pub fn placement_problem(&self, i: usize, pose: Pose) -> Option<String> {
         let p = pose.position;
-        if !(p.x.is_finite() && p.y.is_finite() && pose.heading.is_finite()) {
+        if !(p.x.is_finite() && p.y.is_finite() && pose.heading().is_finite()) {
             return Some("x, y and heading must be finite numbers".into());
         }
         let (hx, hy) = (self.arena.half_width - self.radius, self.arena.half_length - self.radius);
@@ -91,7 +113,7 @@ impl World {
             return Some(format!("the body must lie inside the arena: |x| < {hx}, |y| < {hy}"));
         }
         let clearance = self.door.clearance;
-        if self.door.axis(self.door_angle).distance(p) < clearance {
+        if self.door_axis.distance(p) < clearance {
             return Some(format!("the body overlaps the door: its centre must be at least {clearance} cm from the bar's axis"));
         }
         let other = self.poses[1 - i].position;
@@ -114,7 +136,7 @@ impl World {
         if m.noisy {
             speed = speed.map(|w| w * rng.noise_factor(m.motor_noise));
         }
-        let (d, dh) = drive(self.poses[i].heading, speed[0], speed[1], m.wheel_separation, m.dt);
+        let (d, dh) = drive(self.poses[i].dir(), speed[0], speed[1], m.wheel_separation, m.dt);
         if m.noisy {
             (d * rng.noise_factor(m.position_noise), dh * rng.noise_factor(m.position_noise))
         } else {
@@ -130,13 +152,13 @@ impl World {
         let other = self.poses[1 - i].position;
         let apart = 2.0 * self.radius;
         let (hx, hy) = (self.arena.half_width - self.radius, self.arena.half_length - self.radius);
-        let axis = self.door.axis(self.door_angle);
+        let axis = &self.door_axis;
         let fits = |p: Vec2| {
             axis.distance(p) >= self.door.clearance - 1e-9 && (p - other).norm() >= apart - 1e-9
         };
         let mut p = target;
         for _ in 0..4 {
-            p = self.door.slide(self.door_angle, p);
+            p = self.door.slide(axis, p);
             let gap = p - other;
             let d = gap.norm();
             if d < apart {
@@ -159,12 +181,15 @@ impl World {
         let (d1, h1) = self.displacement(1, wheels[1], rng);
         if self.phase == Phase::Two {
             let centres = [self.poses[0].position, self.poses[1].position];
-            self.door_angle = self.door.turned(self.door_angle, self.environment.rotation(), centres, [d0, d1]);
+            let angle = self.door.turned(self.door_angle, &self.door_axis, self.environment.rotation(), centres, [d0, d1]);
+            if angle != self.door_angle {
+                self.set_door_angle(angle);
+            }
         }
         for (i, (d, dh)) in [(d0, h0), (d1, h1)].into_iter().enumerate() {
             let target = self.poses[i].position + d;
             self.poses[i].position = self.reachable(i, target);
-            self.poses[i].heading = wrap_angle(self.poses[i].heading + dh);
+            self.poses[i].turn(dh);
         }
         self.speakers = speakers;
     }
@@ -255,7 +280,7 @@ mod tests {
         }
         let p = w.poses[0].position;
         assert!((p.y + 6.3).abs() < 1e-9 && p.x < 5.0 - 1.0, "{p:?}");
-        assert_eq!(w.door_angle, 0.0);
+        assert_eq!(w.door_angle(), 0.0);
     }
 
     #[test]

@@ -147,7 +147,7 @@ impl TrialScorer {
         let p = w.poses[i].position;
         match self.p.shaping {
             Phase2Shaping::PushPoint => (p - self.push_point(i)).norm(),
-            Phase2Shaping::Door => (w.door.axis(w.door_angle).distance(p) - w.door.clearance).max(0.0),
+            Phase2Shaping::Door => (w.door_axis().distance(p) - w.door.clearance).max(0.0),
             Phase2Shaping::GoalDistance => self.goal(w, i),
         }
     }
@@ -174,7 +174,7 @@ impl TrialScorer {
             }
             Phase::Two => {
                 let correct = self.environment.rotation() == Rotation::Anticlockwise;
-                self.widest = self.widest.max(w.door_angle.abs());
+                self.widest = self.widest.max(w.door_angle().abs());
                 if self.beyond_g0.is_none() && self.widest >= self.p.opening_target {
                     let g0 = [0, 1].map(|i| self.goal(w, i));
                     self.beyond_g0 = Some(g0);

@@ -77,7 +77,7 @@ impl Sequence {
         if let Some(problem) = self.world.placement_problem(i, pose) {
             return Err(Error::rejected(
                 format!("pose of robot {i}"),
-                format!("({}, {}, {})", pose.position.x, pose.position.y, pose.heading),
+                format!("({}, {}, {})", pose.position.x, pose.position.y, pose.heading()),
                 &problem,
             ));
         }
@@ -117,7 +117,7 @@ impl Sequence {
             readings,
             wheels: *wheels,
             speakers,
-            door_angle: self.world.door_angle,
+            door_angle: self.world.door_angle(),
             poses: self.world.poses,
             zone_done: self.trial.zone_done,
             outcome,

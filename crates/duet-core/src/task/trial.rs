@@ -61,7 +61,7 @@ impl TrialState {
     /// A fresh trial for robots standing as they are in `world`, which is put in `start_phase`.
     pub fn begin(world: &mut World, start_phase: Phase) -> Self {
         world.phase = start_phase;
-        world.door_angle = 0.0;
+        world.set_door_angle(0.0);
         let two = start_phase == Phase::Two;
         Self {
             cycle: 0,
@@ -102,7 +102,7 @@ impl TrialState {
     fn touched_both_arms(&mut self, world: &World) -> bool {
         let mut both = false;
         for i in 0..2 {
-            if let Some(arm) = world.door.touching_arm(world.door_angle, world.poses[i].position) {
+            if let Some(arm) = world.touching_arm(i) {
                 self.arms_touched[i] |= arm.bit();
             }
             both |= self.arms_touched[i] == 3;

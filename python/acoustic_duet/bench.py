@@ -1,0 +1,67 @@
+"""``duet bench``: simulation speed on a fixed, seeded population of evolved genotypes.
+
+The population (``data/bench_population.f64``) is a paper-preset population after 1000
+generations: its trials run long, like those of most of a real run, so the projection is
+not flattered by early generations whose robots crash in a few cycles. A robot-cycle is one
+robot's sensing, control and motion for one 0.1 s cycle; only cycles actually simulated are
+counted.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from importlib import resources
+
+import numpy as np
+
+from .config import Config
+from .evaluation import evaluate
+
+FULL_EXPERIMENT_GENERATIONS = 10 * 4800
+
+
+def bench_population() -> np.ndarray:
+    raw = resources.files("acoustic_duet").joinpath("data/bench_population.f64").read_bytes()
+    return np.frombuffer(raw, dtype="<f8").reshape(-1, 67).copy()
+
+
+def _timed(population: np.ndarray, config: Config, generations: int, threads: int) -> tuple[float, int]:
+    cycles = 0
+    start = time.perf_counter()
+    for g in range(generations):
+        result = evaluate(population, config, seed=12345, generation=g, threads=threads)
+        cycles += int(result.trials.cycles.sum())
+    return time.perf_counter() - start, cycles
+
+
+def evolve_peak_rss_mb(generations: int = 3) -> float:
+    """Peak resident memory of a real ``duet evolve`` (paper preset), in MB."""
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([sys.executable, "-m", "acoustic_duet", "evolve", "--generations", str(generations),
+                        "--out", os.path.join(tmp, "bench")], check=True, capture_output=True)
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+
+
+def run_bench(threads: int = 0, generations: int = 3) -> dict:
+    config = Config.preset("paper")
+    population = bench_population()
+    all_threads = threads or os.cpu_count() or 1
+    _timed(population[:8], config, 1, 1)  # warm up
+    t1, c1 = _timed(population, config, generations, 1)
+    tn, cn = _timed(population, config, generations, all_threads)
+    seconds_per_generation = tn / generations
+    return {
+        "robot_cycles_per_second_1_thread": 2 * c1 / t1,
+        "robot_cycles_per_second_all_threads": 2 * cn / tn,
+        "threads": all_threads,
+        "scaling": (2 * cn / tn) / (2 * c1 / t1),
+        "seconds_per_generation": seconds_per_generation,
+        "mean_cycles_per_trial": cn / (generations * len(population) * 8),
+        "peak_rss_mb": evolve_peak_rss_mb(),
+        "projected_full_experiment_seconds": seconds_per_generation * FULL_EXPERIMENT_GENERATIONS,
+    }
