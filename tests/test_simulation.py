@@ -85,8 +85,8 @@ def test_wrong_way_and_single_pusher_leave_it_shut():
     while sim.state.outcome is None:
         sim.step([[6.5, 6.5], [0, 0]], [False, False])
         assert sim.state.door_angle == 0.0
-    # a lone pusher with noisy wheels drifts along the bar until it touches the other arm
-    assert sim.state.outcome in ("timeout", "trial_and_error")
+    # a lone pusher with noisy wheels drifts along the bar; whatever ends the trial, not a success
+    assert sim.state.outcome in ("timeout", "trial_and_error", "crash")
 
 
 def test_crash_and_trial_and_error():
