@@ -195,6 +195,98 @@ def export(directory, fmt, out) -> None:
             click.echo(f"{path}: {len(frame)} rows")
 
 
+run_option = click.option("--run", "run", default=0, show_default=True, type=click.IntRange(min=0), help="Run number in the store.")
+genotype_option = click.option("--genotype", "which", default="best", show_default=True,
+                               help="best (highest fitness over the run), last, or a generation number.")
+role = click.Choice(["lower", "upper", "both"])
+
+
+def _sequence(text: str) -> list[str]:
+    from .simulation import ENVIRONMENTS
+
+    envs = [e.strip() for e in text.split(",") if e.strip()]
+    bad = [e for e in envs if e not in ENVIRONMENTS]
+    if bad or not envs:
+        raise click.BadParameter(f"{text!r}: expected a comma-separated list of {', '.join(ENVIRONMENTS)}",
+                                 param_hint="--sequence")
+    return envs
+
+
+@cli.command("post-evaluate")
+@click.argument("directory", type=click.Path(file_okay=False))
+@run_option
+@genotype_option
+@click.option("--repetitions", default=100, show_default=True, type=click.IntRange(min=1),
+              help="Evaluations per order (24 orders x repetitions x 4 trials).")
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(0, 2**63 - 1))
+@threads_option
+@click.option("--deafen", type=role, help="Microphone of that robot reads 0 (by the side it starts each trial in).")
+@click.option("--mute", type=role, help="Speaker of that robot never sounds.")
+@click.option("--clamp-sc", type=click.Choice(["0", "1"]), help="Force Sc to this value in both robots.")
+@click.option("--export", "export_path", type=click.Path(dir_okay=False), help="Also write the summary table (CSV).")
+def post_evaluate_cmd(directory, run, which, repetitions, seed, threads, deafen, mute, clamp_sc, export_path) -> None:
+    """Post-evaluate a run's genotype as the paper did; store every trial and print the table."""
+    from .analysis import run_post_evaluation
+    from .post import Intervention
+
+    iv = Intervention(deafen, mute, None if clamp_sc is None else int(clamp_sc))
+    post, trials, summary = run_post_evaluation(directory, run, which, repetitions, seed, threads, iv)
+    click.echo(f"post-evaluation {post} of run {run} ({which} genotype, intervention {iv.label}): "
+               f"{len(trials)} trials")
+    click.echo(summary.round(1).to_string())
+    if export_path:
+        summary.to_csv(export_path)
+        click.echo(f"summary written to {export_path}")
+
+
+@cli.command()
+@click.argument("directory", type=click.Path(file_okay=False))
+@run_option
+@genotype_option
+@click.option("--sequence", default="E10,E01,E00,E11", show_default=True, help="Environments of the four trials.")
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(0, 2**63 - 1))
+@click.option("--out", default="trace.csv", show_default=True, type=click.Path(dir_okay=False),
+              help="Output file: .csv or .parquet.")
+def trace(directory, run, which, sequence, seed, out) -> None:
+    """Write the per-cycle trace of one evaluation of a run's genotype."""
+    from .analysis import trace_champion
+
+    if not out.endswith((".csv", ".parquet")):
+        raise click.BadParameter(f"{out!r}: expected a .csv or .parquet file", param_hint="--out")
+    champ, frame, trials, _ = trace_champion(directory, run, which, _sequence(sequence), seed)
+    if out.endswith(".csv"):
+        frame.to_csv(out, index=False)
+    else:
+        frame.to_parquet(out, index=False)
+    outcomes = ", ".join(f"{t.environment} {t.outcome}" for t in trials.itertuples())
+    click.echo(f"{out}: {len(frame)} cycles of run {run}'s genotype from generation {champ.generation} ({outcomes})")
+
+
+@cli.command()
+@click.argument("directories", nargs=-1, required=True, type=click.Path(file_okay=False))
+@click.option("--out", default="figures", show_default=True, type=click.Path(file_okay=False))
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(0, 2**63 - 1), help="Seed of the traced sequence.")
+def figures(directories, out, seed) -> None:
+    """Draw the paper's figures (PNG, SVG and the CSV behind each) from stored runs."""
+    from .report import make_figures
+
+    for name, paths in make_figures(list(directories), out, seed).items():
+        click.echo(f"{name}: {', '.join(str(p) for p in paths)}")
+
+
+@cli.command()
+@click.argument("directories", nargs=-1, required=True, type=click.Path(file_okay=False))
+@click.option("--out", default="report.md", show_default=True, type=click.Path(dir_okay=False))
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(0, 2**63 - 1))
+def report(directories, out, seed) -> None:
+    """Write one Markdown and HTML report: configuration, runs, tables, figures, protocol
+    measures, interventions and what each run's best group does."""
+    from .report import make_report
+
+    md, page = make_report(list(directories), out, seed)
+    click.echo(f"{md}\n{page}")
+
+
 @cli.command()
 @click.option("--threads", default=0, show_default=True, type=click.IntRange(min=0),
               help="Threads for the parallel measurement (0 = every core).")

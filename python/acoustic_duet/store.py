@@ -59,6 +59,34 @@ CREATE TABLE IF NOT EXISTS generations (
     elapsed REAL NOT NULL,
     PRIMARY KEY (run, generation)
 );
+CREATE TABLE IF NOT EXISTS post_evaluations (
+    post INTEGER PRIMARY KEY,
+    run INTEGER NOT NULL REFERENCES runs(run),
+    genotype_label TEXT NOT NULL,
+    generation INTEGER NOT NULL,
+    genotype BLOB NOT NULL,
+    seed INTEGER NOT NULL,
+    repetitions INTEGER NOT NULL,
+    intervention TEXT NOT NULL,
+    code_version TEXT NOT NULL,
+    created REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS post_trials (
+    post INTEGER NOT NULL REFERENCES post_evaluations(post),
+    evaluation INTEGER NOT NULL,
+    "order" INTEGER NOT NULL,
+    repetition INTEGER NOT NULL,
+    trial INTEGER NOT NULL,
+    environment TEXT NOT NULL,
+    outcome TEXT NOT NULL,
+    cycles INTEGER NOT NULL,
+    lower_robot INTEGER NOT NULL,
+    phase2_cycles INTEGER NOT NULL,
+    sc_correct_lower INTEGER NOT NULL,
+    sc_correct_upper INTEGER NOT NULL,
+    F REAL NOT NULL,
+    PRIMARY KEY (post, evaluation, trial)
+);
 CREATE TABLE IF NOT EXISTS checkpoints (
     run INTEGER PRIMARY KEY REFERENCES runs(run),
     generation INTEGER NOT NULL,
@@ -136,6 +164,8 @@ class RunStore:
             if write:
                 db.executescript(SCHEMA)
                 db.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+            elif db.execute("SELECT count(*) FROM sqlite_master WHERE name = 'post_evaluations'").fetchone()[0] == 0:
+                db.executescript(SCHEMA)  # a store written before post-evaluations were stored
             version = db.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()
         except sqlite3.DatabaseError as exc:
             if lock:
@@ -255,6 +285,45 @@ class RunStore:
                 (run,)):
             yield int(g), int(i), float(f), _array(blob, (67,))
 
+    # post-evaluations --------------------------------------------------------------------
+    def add_post_evaluation(self, run: int, label: str, generation: int, genotype: np.ndarray, seed: int,
+                            repetitions: int, intervention: str, code_version: str, trials) -> int:
+        """Stores a post-evaluation and its trials in one transaction; returns its number."""
+        with self._transaction():
+            post = self._db.execute("SELECT coalesce(max(post) + 1, 0) FROM post_evaluations").fetchone()[0]
+            self._db.execute("INSERT INTO post_evaluations VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                             (post, run, label, generation, _blob(genotype), seed, repetitions, intervention,
+                              code_version, time.time()))
+            columns = ["evaluation", "order", "repetition", "trial", "environment", "outcome", "cycles",
+                       "lower_robot", "phase2_cycles", "sc_correct_lower", "sc_correct_upper", "F"]
+            rows = [(post, *r) for r in trials[columns].itertuples(index=False, name=None)]
+            self._db.executemany(f"INSERT INTO post_trials VALUES ({', '.join('?' * 13)})",
+                                 [tuple(int(v) if isinstance(v, np.integer) else v for v in r) for r in rows])
+        return int(post)
+
+    def post_evaluations(self, run: Optional[int] = None):
+        import pandas as pd
+
+        sql = ("SELECT post, run, genotype_label, generation, seed, repetitions, intervention, created"
+               " FROM post_evaluations")
+        params: tuple = ()
+        if run is not None:
+            sql += " WHERE run = ?"
+            params = (run,)
+        return pd.read_sql_query(sql + " ORDER BY post", self._db, params=params)
+
+    def post_trials(self, post: int):
+        import pandas as pd
+
+        return pd.read_sql_query('SELECT * FROM post_trials WHERE post = ? ORDER BY evaluation, trial', self._db,
+                                 params=(post,))
+
+    def post_genotype(self, post: int) -> np.ndarray:
+        row = self._db.execute("SELECT genotype FROM post_evaluations WHERE post = ?", (post,)).fetchone()
+        if row is None:
+            raise StoreError(f"no post-evaluation {post}")
+        return _array(row[0], (67,))
+
     def table(self, name: str):
         import pandas as pd
 
@@ -266,4 +335,6 @@ class RunStore:
                 " FROM generations ORDER BY run, generation", self._db)
             genes = np.array([_array(b, (67,)) for b in frame.pop("best_genotype")]).reshape(-1, 67)
             return pd.concat([frame, pd.DataFrame(genes, columns=[f"g{k}" for k in range(67)])], axis=1)
+        if name in ("post_evaluations", "post_trials"):
+            return pd.read_sql_query(f"SELECT * FROM {name}", self._db).drop(columns=["genotype"], errors="ignore")
         raise StoreError(f"unknown table {name!r}")

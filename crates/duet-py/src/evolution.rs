@@ -4,7 +4,8 @@
 use duet_core::controller::{decode as decode_genes, Genotype, GENOTYPE_LENGTH};
 use duet_core::evolution::{Evolution, GenerationStats};
 use duet_core::sim::Environment;
-use duet_core::task::{evaluate_genotype, generation_order, Evaluation};
+use duet_core::sim::Side;
+use duet_core::task::{evaluate_genotype, generation_order, post_evaluate as post_evaluate_core, trace_sequence as trace_core, Evaluation, Intervention};
 use duet_core::{Config, Error};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -13,6 +14,7 @@ use rayon::prelude::*;
 
 use crate::errors::IntoPyResult;
 use crate::simulation::parse_config;
+use crate::trace::{start_columns, trace_columns};
 
 pub fn pool(threads: usize) -> PyResult<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
@@ -203,4 +205,83 @@ impl PyEvolution {
         let stats = py.detach(|| pool.install(|| evo.step()));
         stats_dict(py, &stats)
     }
+}
+
+fn one_genotype(genes: Vec<f64>) -> Result<Genotype, Error> {
+    let g: Genotype = genes
+        .as_slice()
+        .try_into()
+        .map_err(|_| Error::invalid("genotype", format!("{} genes", genes.len()), &format!("{GENOTYPE_LENGTH} genes")))?;
+    match g.iter().find(|x| !(0.0..=1.0).contains(*x)) {
+        Some(bad) => Err(Error::invalid("genotype gene", bad, "a number in [0, 1]")),
+        None => Ok(g),
+    }
+}
+
+fn intervention(deaf: [bool; 2], mute: [bool; 2], clamp_sc: Option<bool>) -> Intervention {
+    Intervention { deaf, mute, clamp_sc }
+}
+
+/// Post-evaluation (24 orders x repetitions x 4 trials); one row per trial.
+#[pyfunction]
+#[pyo3(signature = (genes, config_json, seed, repetitions, threads=0, deaf=[false, false], mute=[false, false], clamp_sc=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn post_evaluate<'py>(
+    py: Python<'py>,
+    genes: Vec<f64>,
+    config_json: Option<&str>,
+    seed: u64,
+    repetitions: u32,
+    threads: usize,
+    deaf: [bool; 2],
+    mute: [bool; 2],
+    clamp_sc: Option<bool>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let config = parse_config(config_json).py()?;
+    let g = one_genotype(genes).py()?;
+    let iv = intervention(deaf, mute, clamp_sc);
+    let pool = pool(threads)?;
+    let evaluations = py.detach(|| pool.install(|| post_evaluate_core(&config, &g, seed, repetitions, &iv)));
+    let reps = repetitions.max(1) as usize;
+    let rows: Vec<(usize, usize, &duet_core::task::TrialRecord)> =
+        evaluations.iter().enumerate().flat_map(|(n, e)| e.trials.iter().enumerate().map(move |(k, t)| (n, k, t))).collect();
+    let d = PyDict::new(py);
+    d.set_item("evaluation", PyArray1::from_iter(py, rows.iter().map(|r| r.0 as u64)))?;
+    d.set_item("order", PyArray1::from_iter(py, rows.iter().map(|r| (r.0 / reps) as u64)))?;
+    d.set_item("repetition", PyArray1::from_iter(py, rows.iter().map(|r| (r.0 % reps) as u64)))?;
+    d.set_item("trial", PyArray1::from_iter(py, rows.iter().map(|r| r.1 as u64)))?;
+    d.set_item("environment", rows.iter().map(|r| r.2.environment.name()).collect::<Vec<_>>())?;
+    d.set_item("outcome", rows.iter().map(|r| r.2.outcome.name()).collect::<Vec<_>>())?;
+    d.set_item("cycles", PyArray1::from_iter(py, rows.iter().map(|r| r.2.cycles as u64)))?;
+    let lower = |t: &duet_core::task::TrialRecord| if t.start_sides[0] == Side::Lower { 0usize } else { 1 };
+    d.set_item("lower_robot", PyArray1::from_iter(py, rows.iter().map(|r| lower(r.2) as u64)))?;
+    d.set_item("phase2_cycles", PyArray1::from_iter(py, rows.iter().map(|r| r.2.phase_two_cycles as u64)))?;
+    d.set_item("sc_correct_lower", PyArray1::from_iter(py, rows.iter().map(|r| r.2.sc_correct[lower(r.2)] as u64)))?;
+    d.set_item("sc_correct_upper", PyArray1::from_iter(py, rows.iter().map(|r| r.2.sc_correct[1 - lower(r.2)] as u64)))?;
+    d.set_item("F", PyArray1::from_iter(py, rows.iter().map(|r| r.2.score.f)))?;
+    Ok(d)
+}
+
+/// One traced post-evaluation sequence: (trial rows, per-cycle columns, start poses).
+#[pyfunction]
+#[pyo3(signature = (genes, config_json, seed, index, order, deaf=[false, false], mute=[false, false], clamp_sc=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn trace_sequence<'py>(
+    py: Python<'py>,
+    genes: Vec<f64>,
+    config_json: Option<&str>,
+    seed: u64,
+    index: u64,
+    order: Vec<String>,
+    deaf: [bool; 2],
+    mute: [bool; 2],
+    clamp_sc: Option<bool>,
+) -> PyResult<(Vec<(String, String, u32)>, Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+    let config = parse_config(config_json).py()?;
+    let g = one_genotype(genes).py()?;
+    let order = environments(&order).py()?;
+    let iv = intervention(deaf, mute, clamp_sc);
+    let (e, trace) = py.detach(|| trace_core(&config, &g, seed, index, &order, &iv));
+    let trials = e.trials.iter().map(|t| (t.environment.name().to_string(), t.outcome.name().to_string(), t.cycles)).collect();
+    Ok((trials, trace_columns(py, &trace)?, start_columns(py, &trace)?))
 }

@@ -54,6 +54,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evolution::decode, m)?)?;
     m.add_function(wrap_pyfunction!(evolution::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(evolution::trial_order, m)?)?;
+    m.add_function(wrap_pyfunction!(evolution::post_evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(evolution::trace_sequence, m)?)?;
     m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(resolve_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(config_schema, m)?)?;

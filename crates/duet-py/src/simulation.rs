@@ -66,7 +66,7 @@ impl PySimulation {
 
     fn step<'py>(&mut self, py: Python<'py>, wheels: [[f64; 2]; 2], speakers: [bool; 2]) -> PyResult<Bound<'py, PyArray2<f64>>> {
         self.seq.check_step(&wheels).py()?;
-        self.seq.step_recorded(self.readings, &wheels, speakers, &mut self.trace);
+        self.seq.step_recorded(self.readings, &wheels, speakers, Default::default(), &mut self.trace);
         self.readings = self.seq.sense();
         readings_array(py, &self.readings)
     }

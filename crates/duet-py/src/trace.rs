@@ -37,8 +37,25 @@ pub fn trace_columns<'py>(py: Python<'py>, trace: &Trace) -> PyResult<Bound<'py,
         f64_col(&format!("r{i}_left"), &|r| r.wheels[i][0])?;
         f64_col(&format!("r{i}_right"), &|r| r.wheels[i][1])?;
         bool_col(&format!("r{i}_speaker"), &|r| r.speakers[i])?;
+        bool_col(&format!("r{i}_sc"), &|r| r.brains[i].sc)?;
+        for n in 0..6 {
+            f64_col(&format!("r{i}_y{}", n + 1), &|r| r.brains[i].neurons[n])?;
+        }
         bool_col(&format!("r{i}_zone_done"), &|r| r.zone_done[i])?;
     }
     d.set_item("outcome", rows.iter().map(|r| r.outcome.map(|o| o.name())).collect::<Vec<_>>())?;
+    Ok(d)
+}
+
+/// Each trial's starting poses: trial, r0_x, r0_y, r0_heading, r1_x, r1_y, r1_heading.
+pub fn start_columns<'py>(py: Python<'py>, trace: &Trace) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let starts = &trace.start_poses;
+    d.set_item("trial", PyArray1::from_iter(py, starts.iter().map(|s| s.0)))?;
+    for i in 0..2 {
+        d.set_item(format!("r{i}_x"), PyArray1::from_iter(py, starts.iter().map(|s| s.1[i].position.x)))?;
+        d.set_item(format!("r{i}_y"), PyArray1::from_iter(py, starts.iter().map(|s| s.1[i].position.y)))?;
+        d.set_item(format!("r{i}_heading"), PyArray1::from_iter(py, starts.iter().map(|s| s.1[i].heading())))?;
+    }
     Ok(d)
 }

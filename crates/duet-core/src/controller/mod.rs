@@ -29,4 +29,16 @@ pub trait Controller {
     /// Back to the state it has at the start of an evaluation.
     fn reset(&mut self);
     fn act(&mut self, readings: &Readings) -> Action;
+
+    /// [`Controller::act`] with Sc forced to `clamp` (when given) wherever the controller uses
+    /// it; by default only the reported Sc is forced.
+    fn act_clamped(&mut self, readings: &Readings, clamp: Option<bool>) -> Action {
+        let action = self.act(readings);
+        Action { sc: clamp.unwrap_or(action.sc), ..action }
+    }
+
+    /// Internal state worth recording: MC's cell potentials for the evolved network.
+    fn neurons(&self) -> [f64; 6] {
+        [0.0; 6]
+    }
 }

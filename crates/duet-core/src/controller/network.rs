@@ -28,10 +28,20 @@ impl Controller for Network {
 
     /// Sense, MC's Euler step, then MM with this cycle's Sc (MODEL 3.3, timing).
     fn act(&mut self, r: &Readings) -> Action {
+        self.act_clamped(r, None)
+    }
+
+    /// MC still runs; MM receives the clamped Sc.
+    fn act_clamped(&mut self, r: &Readings, clamp: Option<bool>) -> Action {
         let out = self.mc.step(r[FS], r[SI]);
+        let sc = clamp.unwrap_or(out.sc);
         let mut inputs = [0.0; INPUTS];
         inputs[..7].copy_from_slice(&r[IR1..=AL1 + 1]);
-        inputs[7] = if out.sc { 1.0 } else { 0.0 };
-        Action { wheels: self.mm.wheels(&inputs, self.max_speed), speaker: out.speaker, sc: out.sc }
+        inputs[7] = if sc { 1.0 } else { 0.0 };
+        Action { wheels: self.mm.wheels(&inputs, self.max_speed), speaker: out.speaker, sc }
+    }
+
+    fn neurons(&self) -> [f64; 6] {
+        self.mc.y
     }
 }

@@ -7,9 +7,10 @@ use rayon::prelude::*;
 use crate::config::Config;
 use crate::controller::{Controller, Genotype, Network};
 use crate::rng::{Stream, StreamKey};
-use crate::sim::{Environment, Phase};
+use crate::sim::sensors::SI;
+use crate::sim::{Environment, Phase, Side};
 use crate::task::fitness::{FitnessParams, TrialScore, TrialScorer};
-use crate::task::record::Trace;
+use crate::task::record::{BrainState, Trace};
 use crate::task::sequence::Sequence;
 use crate::task::trial::Outcome;
 
@@ -22,6 +23,34 @@ pub struct TrialRecord {
     pub outcome: Outcome,
     pub cycles: u32,
     pub score: TrialScore,
+    /// Side each robot started the trial in.
+    pub start_sides: [Side; 2],
+    /// Phase-2 cycles simulated, and in how many of them each robot's Sc was correct.
+    pub phase_two_cycles: u32,
+    pub sc_correct: [u32; 2],
+}
+
+/// Causal interventions on the sound channel and the categorisation, by the side each robot
+/// starts a trial in (index 0 = lower, 1 = upper).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Intervention {
+    /// The microphone always reads 0.
+    pub deaf: [bool; 2],
+    /// The speaker never sounds.
+    pub mute: [bool; 2],
+    /// Sc is forced to this value where the controller uses it.
+    pub clamp_sc: Option<bool>,
+}
+
+impl Intervention {
+    pub const NONE: Intervention = Intervention { deaf: [false; 2], mute: [false; 2], clamp_sc: None };
+}
+
+fn side_index(side: Side) -> usize {
+    match side {
+        Side::Lower => 0,
+        Side::Upper => 1,
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -51,6 +80,18 @@ pub fn evaluate_group<C: Controller>(
     controllers: &mut [C; 2],
     key: StreamKey,
     order: &[Environment],
+    trace: Option<&mut Trace>,
+) -> Evaluation {
+    evaluate_group_with(config, controllers, key, order, &Intervention::NONE, trace)
+}
+
+/// [`evaluate_group`] under an intervention.
+pub fn evaluate_group_with<C: Controller>(
+    config: &Config,
+    controllers: &mut [C; 2],
+    key: StreamKey,
+    order: &[Environment],
+    intervention: &Intervention,
     mut trace: Option<&mut Trace>,
 ) -> Evaluation {
     let params = FitnessParams::new(config);
@@ -68,14 +109,33 @@ pub fn evaluate_group<C: Controller>(
             t.begin_trial(seq.trial_index, &seq.world);
         }
         let mut scorer = TrialScorer::begin(params, &seq);
+        let sides = seq.trial.start_sides.map(side_index);
+        let correct = env.rotation() == crate::sim::Rotation::Anticlockwise;
+        let (mut phase_two_cycles, mut sc_correct) = (0u32, [0u32; 2]);
         let outcome = loop {
-            let readings = seq.sense();
-            let a0 = controllers[0].act(&readings[0]);
-            let a1 = controllers[1].act(&readings[1]);
+            let mut readings = seq.sense();
+            for i in 0..2 {
+                if intervention.deaf[sides[i]] {
+                    readings[i][SI] = 0.0;
+                }
+            }
+            let mut actions = [0, 1].map(|i| controllers[i].act_clamped(&readings[i], intervention.clamp_sc));
+            for i in 0..2 {
+                actions[i].speaker &= !intervention.mute[sides[i]];
+            }
+            let [a0, a1] = actions;
             let (wheels, speakers) = ([a0.wheels, a1.wheels], [a0.speaker, a1.speaker]);
             let phase = seq.world.phase;
+            if phase == Phase::Two {
+                phase_two_cycles += 1;
+                sc_correct[0] += (a0.sc == correct) as u32;
+                sc_correct[1] += (a1.sc == correct) as u32;
+            }
             let outcome = match trace.as_deref_mut() {
-                Some(t) => seq.step_recorded(readings, &wheels, speakers, t),
+                Some(t) => {
+                    let brains = [0, 1].map(|i| BrainState { sc: actions[i].sc, neurons: controllers[i].neurons() });
+                    seq.step_recorded(readings, &wheels, speakers, brains, t)
+                }
                 None => seq.step(&wheels, speakers),
             };
             scorer.after_cycle(&seq, phase, [a0.sc, a1.sc]);
@@ -83,7 +143,15 @@ pub fn evaluate_group<C: Controller>(
                 break o;
             }
         };
-        trials.push(TrialRecord { environment: env, outcome, cycles: seq.trial.cycle, score: scorer.finish(&seq) });
+        trials.push(TrialRecord {
+            environment: env,
+            outcome,
+            cycles: seq.trial.cycle,
+            score: scorer.finish(&seq),
+            start_sides: seq.trial.start_sides,
+            phase_two_cycles,
+            sc_correct,
+        });
     }
     let fitness = trials.iter().map(|t| t.score.f).sum::<f64>() / trials.len() as f64;
     Evaluation { fitness, trials }
@@ -93,6 +161,54 @@ pub fn evaluate_group<C: Controller>(
 pub fn evaluate_genotype(config: &Config, genes: &Genotype, seed: u64, generation: u64, index: u64, order: &[Environment]) -> Evaluation {
     let net = Network::from_genotype(genes, config);
     evaluate_group(config, &mut [net, net], StreamKey::new(seed, generation, index, 0), order, None)
+}
+
+/// Stream keys of post-evaluations use this generation number, apart from any evolution's.
+pub const POST_EVALUATION_GENERATION: u64 = u64::MAX;
+
+/// The 24 orders of the four environments, in lexicographic order of `Environment::ALL`.
+pub fn all_orders() -> Vec<[Environment; 4]> {
+    let mut out = Vec::with_capacity(24);
+    for a in 0..4 {
+        for b in 0..4 {
+            for c in 0..4 {
+                for d in 0..4 {
+                    let idx = [a, b, c, d];
+                    let distinct = (0..4).all(|i| (i + 1..4).all(|j| idx[i] != idx[j]));
+                    if distinct {
+                        out.push(idx.map(|k| Environment::ALL[k]));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The post-evaluation of MODEL 5.7: for each of the 24 orders, `repetitions` evaluations of
+/// four trials. Evaluation (order o, repetition r) is keyed (seed, POST_EVALUATION_GENERATION,
+/// o * repetitions + r). Results in (order, repetition) order, computed in parallel.
+pub fn post_evaluate(config: &Config, genes: &Genotype, seed: u64, repetitions: u32, intervention: &Intervention) -> Vec<Evaluation> {
+    let orders = all_orders();
+    let net = Network::from_genotype(genes, config);
+    (0..orders.len() as u64 * repetitions as u64)
+        .into_par_iter()
+        .map(|n| {
+            let order = &orders[(n / repetitions as u64) as usize];
+            let key = StreamKey::new(seed, POST_EVALUATION_GENERATION, n, 0);
+            evaluate_group_with(config, &mut [net, net], key, order, intervention, None)
+        })
+        .collect()
+}
+
+/// One post-evaluation sequence of `genes`, traced: keyed like evaluation `index` of
+/// [`post_evaluate`].
+pub fn trace_sequence(config: &Config, genes: &Genotype, seed: u64, index: u64, order: &[Environment], intervention: &Intervention) -> (Evaluation, Trace) {
+    let net = Network::from_genotype(genes, config);
+    let mut trace = Trace::default();
+    let key = StreamKey::new(seed, POST_EVALUATION_GENERATION, index, 0);
+    let e = evaluate_group_with(config, &mut [net, net], key, order, intervention, Some(&mut trace));
+    (e, trace)
 }
 
 /// A whole population in parallel (on the current rayon pool); genotype i is keyed as index i.

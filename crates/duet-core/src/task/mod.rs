@@ -8,8 +8,11 @@ pub mod scripted;
 pub mod sequence;
 pub mod trial;
 
-pub use evaluation::{evaluate_genotype, evaluate_group, evaluate_population, generation_order, Evaluation, TrialRecord};
+pub use evaluation::{
+    all_orders, evaluate_genotype, evaluate_group, evaluate_group_with, evaluate_population, generation_order, post_evaluate,
+    trace_sequence, Evaluation, Intervention, TrialRecord, POST_EVALUATION_GENERATION,
+};
 pub use fitness::{Components, FitnessParams, TrialScore, TrialScorer};
-pub use record::{Trace, TraceRow};
+pub use record::{BrainState, Trace, TraceRow};
 pub use sequence::Sequence;
 pub use trial::{Outcome, TrialRules, TrialState};

@@ -3,6 +3,15 @@
 use crate::sim::{Environment, Pose, Readings, World};
 use crate::task::trial::Outcome;
 
+/// What a robot's controller held during a cycle (zeros when the robots are driven by hand).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BrainState {
+    /// The categorisation signal Sc (true = anticlockwise).
+    pub sc: bool,
+    /// MC's cell potentials y_1..y_6 after the cycle's step.
+    pub neurons: [f64; 6],
+}
+
 /// The world after one cycle, with what the robots sensed and did during it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TraceRow {
@@ -16,6 +25,7 @@ pub struct TraceRow {
     pub readings: [Readings; 2],
     pub wheels: [[f64; 2]; 2],
     pub speakers: [bool; 2],
+    pub brains: [BrainState; 2],
     /// Door angle and poses after the cycle.
     pub door_angle: f64,
     pub poses: [Pose; 2],

@@ -8,7 +8,7 @@ use crate::config::Config;
 use crate::error::Error;
 use crate::rng::{Stream, StreamKey};
 use crate::sim::{Environment, Phase, Pose, Readings, Wheels, World};
-use crate::task::record::{Trace, TraceRow};
+use crate::task::record::{BrainState, Trace, TraceRow};
 use crate::task::trial::{Outcome, TrialRules, TrialState};
 
 /// Where random placement may put a robot: |x| <= x_max, y_min <= |y| <= y_max.
@@ -98,12 +98,14 @@ impl Sequence {
         self.trial.after_step(&mut self.world, &self.rules)
     }
 
-    /// [`Sequence::step`], appending the cycle to `trace`; `readings` are what the robots sensed.
+    /// [`Sequence::step`], appending the cycle to `trace`; `readings` are what the robots sensed
+    /// and `brains` what their controllers held.
     pub fn step_recorded(
         &mut self,
         readings: [Readings; 2],
         wheels: &Wheels,
         speakers: [bool; 2],
+        brains: [BrainState; 2],
         trace: &mut Trace,
     ) -> Option<Outcome> {
         let phase = self.world.phase;
@@ -117,6 +119,7 @@ impl Sequence {
             readings,
             wheels: *wheels,
             speakers,
+            brains,
             door_angle: self.world.door_angle(),
             poses: self.world.poses,
             zone_done: self.trial.zone_done,
