@@ -287,6 +287,69 @@ def report(directories, out, seed) -> None:
     click.echo(f"{md}\n{page}")
 
 
+def _replay_source(directory, trace_file, run, which, sequence, seed):
+    """The replay data of a stored run's genotype, or of a trace file written by duet trace."""
+    import pandas as pd
+
+    from .analysis import trace_champion
+    from .replay import replay_data
+
+    if trace_file:
+        frame = pd.read_parquet(trace_file) if str(trace_file).endswith(".parquet") else pd.read_csv(trace_file)
+        needed = {"trial", "environment", "outcome", "r0_x", "r1_x", "door_angle", "L3"}
+        if not needed <= set(frame.columns):
+            raise click.BadParameter(f"{trace_file!r} is not a trace written by duet trace", param_hint="--trace")
+        return replay_data(frame, title=f"trace {trace_file}")
+    if not directory:
+        raise click.UsageError("give a run store DIRECTORY or --trace FILE")
+    champ, frame, trials, _ = trace_champion(directory, run, which, _sequence(sequence), seed)
+    title = f"{directory}: run {run} (seed {champ.run.seed}), genotype of generation {champ.generation}, seed {seed}"
+    return replay_data(frame, trials, champ.run.config, title)
+
+
+replay_options = [
+    click.argument("directory", required=False, type=click.Path(file_okay=False)),
+    click.option("--trace", "trace_file", type=click.Path(exists=True, dir_okay=False),
+                 help="Replay a trace file from duet trace instead of a stored run."),
+    run_option, genotype_option,
+    click.option("--sequence", default="E10,E01,E00,E11", show_default=True, help="Environments of the four trials."),
+    click.option("--seed", default=0, show_default=True, type=click.IntRange(0, 2**63 - 1)),
+]
+
+
+def with_replay_options(f):
+    for option in reversed(replay_options):
+        f = option(f)
+    return f
+
+
+@cli.command()
+@with_replay_options
+@click.option("--out", default="replay.html", show_default=True, type=click.Path(dir_okay=False))
+def replay(directory, trace_file, run, which, sequence, seed, out) -> None:
+    """Write a self-contained HTML replay of an evaluation (open it in any browser)."""
+    from .replay import write_html
+
+    path = write_html(_replay_source(directory, trace_file, run, which, sequence, seed), out)
+    click.echo(f"{path}")
+
+
+@cli.command()
+@with_replay_options
+@click.option("--out", required=True, type=click.Path(dir_okay=False), help="FILE.gif or FILE.mp4")
+@click.option("--fps", default=20, show_default=True, type=click.IntRange(1, 120))
+@click.option("--speed", default=5.0, show_default=True, type=click.FloatRange(min=0.01),
+              help="Simulated seconds per second of movie.")
+def movie(directory, trace_file, run, which, sequence, seed, out, fps, speed) -> None:
+    """Render the replay as a GIF (Pillow) or MP4 (ffmpeg) movie."""
+    from .replay import write_movie
+
+    if not out.lower().endswith((".gif", ".mp4")):
+        raise click.BadParameter(f"{out!r}: expected a .gif or .mp4 file", param_hint="--out")
+    path, frames = write_movie(_replay_source(directory, trace_file, run, which, sequence, seed), out, fps, speed)
+    click.echo(f"{path}: {frames} frames at {fps} fps")
+
+
 @cli.command()
 @click.option("--threads", default=0, show_default=True, type=click.IntRange(min=0),
               help="Threads for the parallel measurement (0 = every core).")
