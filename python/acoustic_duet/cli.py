@@ -67,16 +67,20 @@ threads_option = click.option("--threads", default=0, show_default=True, type=cl
 
 
 class _Progress:
-    """A rich progress bar over every generation still to compute."""
+    """One rich progress bar per run: generation, best and mean fitness, speed, time left."""
 
-    def __init__(self, total: int, done: int):
+    def __init__(self, runs):
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
         self.bar = Progress(
-            TextColumn("[bold]run {task.fields[run]}[/]"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("[bold]{task.description}[/]"), BarColumn(), MofNCompleteColumn(),
             TextColumn("best {task.fields[best]:.3f}  mean {task.fields[mean]:.3f}"),
             TextColumn("{task.fields[speed]}"), TimeRemainingColumn(), transient=False)
-        self.task = self.bar.add_task("evolve", total=total, completed=done, run="-", best=0.0, mean=0.0, speed="")
+        self.tasks = {}
+        for r in runs:
+            label = f"run {r.run} ({r.condition}, seed {r.seed})" if r.condition != "default" else f"run {r.run} (seed {r.seed})"
+            self.tasks[r.run] = self.bar.add_task(label, total=r.generations, completed=min(r.done, r.generations),
+                                                  best=0.0, mean=0.0, speed="")
 
     def __enter__(self):
         self.bar.__enter__()
@@ -85,24 +89,19 @@ class _Progress:
     def __exit__(self, *exc):
         self.bar.__exit__(*exc)
 
-    def start(self, info) -> None:
-        self.bar.update(self.task, run=f"{info.run} (seed {info.seed})")
-
     def __call__(self, info, stats, seconds) -> None:
-        self.bar.update(self.task, advance=1, best=stats["best"], mean=stats["mean"],
+        self.bar.update(self.tasks[info.run], advance=1, best=stats["best"], mean=stats["mean"],
                         speed=f"{seconds:.2f} s/gen")
 
 
-def _continue(out: str, threads: int) -> None:
+def _continue(out: str, threads: int, backend: str = "local", address: str | None = None) -> None:
     from .runs import StopFlag, continue_runs
     from .store import RunStore
 
     with RunStore.open(out) as store:
         runs = store.runs()
-    total = sum(r.generations for r in runs)
-    done = sum(min(r.done, r.generations) for r in runs)
-    with StopFlag().installed() as stop, _Progress(total, done) as progress:
-        finished = continue_runs(out, threads=threads, stop=stop, progress=progress, on_start=progress.start)
+    with StopFlag().installed() as stop, _Progress(runs) as progress:
+        finished = continue_runs(out, threads=threads, stop=stop, progress=progress, backend=backend, address=address)
     if finished:
         click.echo(f"All runs finished; stored in {out}")
     else:
@@ -135,11 +134,33 @@ def evolve(preset, config_file, overrides, generations, runs, seed, threads, out
 
 
 @cli.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--backend", type=click.Choice(["local", "ray"]), default="local", show_default=True)
+@click.option("--address", help="Ray cluster address (default: a local Ray started on demand).")
+@click.option("--out", type=click.Path(file_okay=False), help="Run store (default: runs/NAME).")
+@threads_option
+def experiment(file, backend, address, out, threads) -> None:
+    """Run every (condition, seed) of an experiment file into one store; started again, it
+    completes only what is missing."""
+    from .experiment import load_experiment, register_runs
+    from .runs import code_version
+
+    exp = load_experiment(file)
+    out = out or f"runs/{exp.name}"
+    added = register_runs(out, exp, code_version())
+    click.echo(f"experiment {exp.name}: {len(exp.conditions)} condition(s) x {len(exp.seeds)} seed(s) "
+               f"x {exp.generations} generations into {out} ({len(added)} new run(s))")
+    _continue(out, threads, backend, address)
+
+
+@cli.command()
 @click.argument("directory", type=click.Path(file_okay=False))
 @threads_option
-def resume(directory, threads) -> None:
+@click.option("--backend", type=click.Choice(["local", "ray"]), default="local", show_default=True)
+@click.option("--address", help="Ray cluster address (with --backend ray).")
+def resume(directory, threads, backend, address) -> None:
     """Continue every unfinished run in DIRECTORY, bit-identical to an uninterrupted run."""
-    _continue(directory, threads)
+    _continue(directory, threads, backend, address)
 
 
 @cli.command()

@@ -56,39 +56,15 @@ def create_runs(out: str | Path, config: Config, runs: int, seed: int, generatio
 
 
 def continue_runs(out: str | Path, threads: int = 0, stop: Optional[StopFlag] = None,
-                  progress: Optional[ProgressFn] = None, on_start: Optional[Callable[[RunInfo], None]] = None,
-                  max_generations: Optional[int] = None) -> bool:
-    """Continues every unfinished run in the store from its checkpoint. Returns True when all
-    runs are finished, False when stopped early. ``max_generations`` caps how many generations
-    this call computes in all (for tests and timing)."""
-    stop = stop or StopFlag()
-    computed = 0
-    with RunStore.open(out, write=True) as store:
-        for info in store.runs():
-            if info.status == "finished":
-                continue
-            if on_start:
-                on_start(info)
-            checkpoint = store.checkpoint(info.run)
-            config_json = info.config.to_json()
-            if checkpoint is None:
-                evo = _core.Evolution(config_json, info.seed, threads)
-            else:
-                generation, population = checkpoint
-                evo = _core.Evolution(config_json, info.seed, threads, generation, population)
-            while evo.generation < info.generations:
-                if stop.requested or (max_generations is not None and computed >= max_generations):
-                    store.set_status(info.run, "stopped")
-                    return False
-                started = time.perf_counter()
-                stats = evo.step()
-                elapsed = time.perf_counter() - started
-                store.commit_generation(info.run, stats, evo.population(), evo.generation, info.seed, elapsed)
-                computed += 1
-                if progress:
-                    progress(info, stats, elapsed)
-            store.set_status(info.run, "finished")
-    return True
+                  progress: Optional[ProgressFn] = None, backend: str = "local", address: Optional[str] = None) -> bool:
+    """Continues every unfinished run in the store from its checkpoint, on ``threads`` cores
+    (0 = all; several runs share them without oversubscribing) or on Ray. Returns True when
+    all runs are finished, False when stopped early."""
+    from .experiment import run_unfinished
+
+    hook = (lambda info, stats, seconds, pid: progress(info, stats, seconds)) if progress else None
+    return run_unfinished(out, backend=backend, cores=threads, address=address, stop=stop or StopFlag(),
+                          on_generation=hook)
 
 
 @dataclass(frozen=True)
