@@ -116,6 +116,8 @@ def describe(label: str, summary, measures) -> str:
         i_sc = measures["I(rotation; Sc) start of phase 2"].mean()
         if speaker < 1:
             parts.append("Its robots stay almost silent in phase 1.")
+        elif speaker > 99:
+            parts.append("Its robots sound without pause in phase 1: a constant tone tells the partner nothing.")
         else:
             parts.append(f"Its robots sound {speaker:.0f}% of the phase-1 time; what they emit carries "
                          f"up to {i_env:.2f} bits per cycle about the environment.")
