@@ -35,8 +35,10 @@ pub fn exp(x: f64) -> f64 {
     }
     // round to nearest by the 1.5 * 2^52 trick: baseline x86-64 has no rounding instruction
     const ROUND: f64 = 6_755_399_441_055_744.0;
-    let kf = (x * INV_STEP + ROUND) - ROUND;
-    let k = kf as i64;
+    let shifted = x * INV_STEP + ROUND;
+    let kf = shifted - ROUND;
+    // k sits in the low mantissa bits of `shifted`: cheaper than the saturating `kf as i64`
+    let k = shifted.to_bits() as i64 - ROUND.to_bits() as i64;
     let r = (x - kf * STEP_HI) - kf * STEP_LO;
     let q = r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0)))));
     let t = f64::from_bits(TWO_POW[(k & 63) as usize]);
