@@ -2,7 +2,7 @@
 //! sensors, the floor sensor and the microphone.
 
 use crate::config::Config;
-use crate::geometry::{ray_centred_box, ray_circle, ray_inner_box, Vec2};
+use crate::geometry::{ray_centred_box_local, ray_circle_from, Vec2};
 use crate::rng::Stream;
 use crate::sim::world::World;
 
@@ -47,9 +47,10 @@ impl Sensors {
     }
 
     /// A zero reading stays zero under multiplicative noise, so it draws nothing.
+    #[inline]
     fn noisy(&self, value: f64, amplitude: f64, rng: &mut Stream) -> f64 {
         if self.noisy && value != 0.0 {
-            (value * rng.noise_factor(amplitude)).clamp(0.0, 1.0)
+            unit_clamp(value * rng.noise_factor(amplitude))
         } else {
             value
         }
@@ -60,35 +61,72 @@ impl Sensors {
         let pose = world.poses[i];
         let origin = pose.position;
         let mut out = [0.0; READINGS];
-        // a ray reads 0 beyond `reach` from the centre, so only obstacles within it are cast at
+        // a ray reads 0 beyond `reach` from the centre, so only obstacles within it are cast at;
+        // skipping one leaves t = reach, which is what min(reach, its hit) would have given
         let reach = world.radius + self.ir_range;
         let arena = &world.arena;
-        let near_wall = arena.wall_clearance(origin) < reach;
+        let near_east = arena.half_width - origin.x < reach;
+        let near_west = arena.half_width + origin.x < reach;
+        let near_north = arena.half_length - origin.y < reach;
+        let near_south = arena.half_length + origin.y < reach;
+        let near_wall = near_east || near_west || near_north || near_south;
         let axis = world.door_axis();
+        let normal = axis.dir.perp();
         let half_thickness = world.door.half_thickness;
         let door_reach = reach + half_thickness;
-        let near_door = axis.distance_sq(origin) < door_reach * door_reach;
+        // the box around the door's capsule of reach: cheaper than the capsule and still safe
+        let door_o = [origin.dot(axis.dir), origin.dot(normal)];
+        let near_door = door_o[1].abs() < door_reach && door_o[0].abs() < axis.half_length + door_reach;
+        let door_half = [axis.half_length, half_thickness];
         let other = world.poses[1 - i].position;
         let other_reach = reach + world.radius;
-        let near_other = (other - origin).norm_sq() < other_reach * other_reach;
-        for (k, offset) in self.ir_offsets.iter().enumerate() {
-            let dir = pose.dir().rotated(*offset);
-            let mut t = reach;
-            if near_wall {
-                t = t.min(ray_inner_box(origin, dir, arena.half_width, arena.half_length));
-            }
-            if near_door {
-                if let Some(hit) = ray_centred_box(origin, dir, axis.dir, axis.half_length, half_thickness) {
-                    t = t.min(hit);
+        let oc = origin - other;
+        let oc_sq = oc.norm_sq();
+        let near_other = oc_sq < other_reach * other_reach;
+        let circle_c = oc_sq - world.radius * world.radius;
+        if near_wall || near_door || near_other {
+            for (k, offset) in self.ir_offsets.iter().enumerate() {
+                let dir = pose.dir().rotated(*offset);
+                let mut t = reach;
+                if near_wall {
+                    // the wall a ray heads for is the only one it can meet
+                    let tx = if dir.x > 1e-12 {
+                        if near_east { (arena.half_width - origin.x) / dir.x } else { reach }
+                    } else if dir.x < -1e-12 {
+                        if near_west { (-arena.half_width - origin.x) / dir.x } else { reach }
+                    } else {
+                        reach
+                    };
+                    let ty = if dir.y > 1e-12 {
+                        if near_north { (arena.half_length - origin.y) / dir.y } else { reach }
+                    } else if dir.y < -1e-12 {
+                        if near_south { (-arena.half_length - origin.y) / dir.y } else { reach }
+                    } else {
+                        reach
+                    };
+                    t = min_non_negative(t, tx);
+                    t = min_non_negative(t, ty);
+                }
+                if near_door {
+                    let d = [dir.dot(axis.dir), dir.dot(normal)];
+                    if let Some(hit) = ray_centred_box_local(door_o, d, door_half) {
+                        if hit < t {
+                            t = hit;
+                        }
+                    }
+                }
+                if near_other {
+                    if let Some(hit) = ray_circle_from(oc, circle_c, dir) {
+                        if hit < t {
+                            t = hit;
+                        }
+                    }
+                }
+                if t < reach {
+                    let value = unit_clamp(1.0 - (t - world.radius) / self.ir_range);
+                    out[IR1 + k] = self.noisy(value, self.ir_noise, rng);
                 }
             }
-            if near_other {
-                if let Some(hit) = ray_circle(origin, dir, other, world.radius) {
-                    t = t.min(hit);
-                }
-            }
-            let value = if t >= reach { 0.0 } else { (1.0 - (t - world.radius) / self.ir_range).clamp(0.0, 1.0) };
-            out[IR1 + k] = self.noisy(value, self.ir_noise, rng);
         }
         let lit = world.phase.lights();
         let mut light_sum = [0.0; 2];
@@ -98,21 +136,49 @@ impl Sensors {
             }
             let to_light = light - origin;
             let dist = to_light.norm();
-            let strength = (1.0 - dist / self.light_range).max(0.0);
-            if strength == 0.0 {
+            let strength = 1.0 - dist / self.light_range;
+            if !(strength > 0.0) {
                 continue;
             }
             let towards = if dist > 0.0 { to_light * (1.0 / dist) } else { pose.dir() };
             for (k, offset) in self.light_offsets.iter().enumerate() {
                 let cos = pose.dir().rotated(*offset).dot(towards);
-                light_sum[k] += strength * cos.max(0.0);
+                // adding strength * 0 would change nothing
+                if cos > 0.0 {
+                    light_sum[k] += strength * cos;
+                }
             }
         }
         for k in 0..2 {
-            out[AL1 + k] = self.noisy(light_sum[k].clamp(0.0, 1.0), self.light_noise, rng);
+            // the sum of non-negative terms needs only the upper bound
+            let value = if light_sum[k] > 1.0 { 1.0 } else { light_sum[k] };
+            out[AL1 + k] = self.noisy(value, self.light_noise, rng);
         }
         out[FS] = world.arena.floor(world.environment, origin);
         out[SI] = if world.heard() { 1.0 } else { 0.0 };
         out
+    }
+}
+
+/// `x` clamped to [0, 1]; plain comparisons, as the readings are finite.
+#[inline]
+fn unit_clamp(x: f64) -> f64 {
+    if x < 0.0 {
+        0.0
+    } else if x > 1.0 {
+        1.0
+    } else {
+        x
+    }
+}
+
+/// min(t, max(wall, 0)): a wall hit behind the origin counts as touching.
+#[inline]
+fn min_non_negative(t: f64, wall: f64) -> f64 {
+    let wall = if wall > 0.0 { wall } else { 0.0 };
+    if wall < t {
+        wall
+    } else {
+        t
     }
 }
