@@ -17,7 +17,7 @@ impl Vec2 {
 
     /// The unit vector at `angle` radians from +x, anticlockwise.
     pub fn from_angle(angle: f64) -> Self {
-        let (s, c) = angle.sin_cos();
+        let (s, c) = crate::trig::sin_cos(angle);
         Self { x: c, y: s }
     }
 

@@ -28,6 +28,7 @@ pub mod geometry;
 pub mod rng;
 pub mod sim;
 pub mod task;
+mod trig;
 
 pub use config::Config;
 pub use error::Error;

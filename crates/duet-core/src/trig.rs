@@ -1,0 +1,99 @@
+//! A portable sine and cosine for the angles the simulation turns through: plain f64
+//! arithmetic (fdlibm's kernels after a two-part reduction by pi/2), so every platform gives
+//! the same bits, and cheaper than the system's `sin_cos` here.
+
+const INV_PIO2: f64 = 6.36619772367581382433e-01;
+/// pi/2 in two parts: the first has 33 significant bits, so n * PIO2_HI is exact for small n.
+const PIO2_HI: f64 = 1.57079632673412561417e+00;
+const PIO2_LO: f64 = 6.07710050650619224932e-11;
+/// Beyond this the two-part reduction would lose accuracy; the system routine takes over.
+const FAST_LIMIT: f64 = 64.0;
+
+const S1: f64 = -1.66666666666666324348e-01;
+const S2: f64 = 8.33333333332248946124e-03;
+const S3: f64 = -1.98412698298579493134e-04;
+const S4: f64 = 2.75573137070700676789e-06;
+const S5: f64 = -2.50507602534068634195e-08;
+const S6: f64 = 1.58969099521155010221e-10;
+
+const C1: f64 = 4.16666666666666019037e-02;
+const C2: f64 = -1.38888888888741095749e-03;
+const C3: f64 = 2.48015872894767294178e-05;
+const C4: f64 = -2.75573143513906633035e-07;
+const C5: f64 = 2.08757232129817482790e-09;
+const C6: f64 = -1.13596475577881948265e-11;
+
+/// sin(x + y) for |x + y| <= pi/4, y a tiny tail of x.
+#[inline]
+fn kernel_sin(x: f64, y: f64) -> f64 {
+    let z = x * x;
+    let w = z * z;
+    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let v = z * x;
+    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+}
+
+/// cos(x + y) for |x + y| <= pi/4, y a tiny tail of x.
+#[inline]
+fn kernel_cos(x: f64, y: f64) -> f64 {
+    let z = x * x;
+    let w = z * z;
+    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    w + (((1.0 - w) - hz) + (z * r - x * y))
+}
+
+/// (sin x, cos x), within about an ulp of the correctly rounded values.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if !(x.abs() <= FAST_LIMIT) {
+        return x.sin_cos();
+    }
+    // round to nearest by the 1.5 * 2^52 trick, n read from the mantissa
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let shifted = x * INV_PIO2 + ROUND;
+    let nf = shifted - ROUND;
+    let n = shifted.to_bits().wrapping_sub(ROUND.to_bits());
+    let r = x - nf * PIO2_HI;
+    let w = nf * PIO2_LO;
+    let hi = r - w;
+    let lo = (r - hi) - w;
+    let (s, c) = (kernel_sin(hi, lo), kernel_cos(hi, lo));
+    match n & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sin_cos;
+
+    fn ulps(a: f64, b: f64) -> f64 {
+        // in units of the larger operand's last place, floored at that of 2^-60
+        let scale = a.abs().max(b.abs()).max(f64::powi(2.0, -60));
+        (a - b).abs() / (scale * f64::EPSILON)
+    }
+
+    #[test]
+    fn matches_the_system_sine_and_cosine_to_about_an_ulp() {
+        let mut worst: f64 = 0.0;
+        for i in -2_000_000..=2_000_000 {
+            let x = i as f64 * 1.6e-5 + 0.000_000_123_4;
+            let (s, c) = sin_cos(x);
+            let (es, ec) = x.sin_cos();
+            worst = worst.max(ulps(s, es)).max(ulps(c, ec));
+        }
+        assert!(worst <= 1.0, "error {worst} ulp");
+        for x in [0.0, std::f64::consts::FRAC_PI_2, std::f64::consts::PI, -std::f64::consts::PI, 1e-300] {
+            let ((s, c), (es, ec)) = (sin_cos(x), x.sin_cos());
+            assert!((s - es).abs() <= 1e-16 && (c - ec).abs() <= 1e-16, "{x}");
+        }
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        assert_eq!(sin_cos(100.0), 100f64.sin_cos());
+        assert!(sin_cos(f64::NAN).0.is_nan());
+    }
+}
