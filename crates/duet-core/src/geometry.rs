@@ -98,7 +98,14 @@ impl CentredSegment {
 
     /// Signed position along the segment of the point nearest to `p`.
     pub fn nearest_s(&self, p: Vec2) -> f64 {
-        p.dot(self.dir).clamp(-self.half_length, self.half_length)
+        let s = p.dot(self.dir);
+        if s > self.half_length {
+            self.half_length
+        } else if s < -self.half_length {
+            -self.half_length
+        } else {
+            s
+        }
     }
 
     pub fn point_at(&self, s: f64) -> Vec2 {

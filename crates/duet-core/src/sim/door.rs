@@ -68,6 +68,9 @@ impl Door {
 
     /// The arm a robot centred at `p` touches, if any (MODEL 5.4).
     pub fn touching_arm(&self, axis: &CentredSegment, p: Vec2) -> Option<Arm> {
+        if self.clearly_apart(axis, p) {
+            return None;
+        }
         let s = axis.nearest_s(p);
         if (p - axis.point_at(s)).norm() > self.touch_distance {
             None
@@ -80,8 +83,18 @@ impl Door {
         }
     }
 
+    /// Whether a centre at `p` is so far from the bar's line that it cannot touch the bar:
+    /// a cheap test before the exact one (the distance to the bar is at least that to its line).
+    #[inline]
+    fn clearly_apart(&self, axis: &CentredSegment, p: Vec2) -> bool {
+        p.dot(axis.dir.perp()).abs() > self.touch_distance + 1e-6
+    }
+
     /// How a robot at `p` commanding `displacement` presses on the bar, if it does (MODEL 2.4).
     fn press(&self, axis: &CentredSegment, p: Vec2, displacement: Vec2) -> Option<Press> {
+        if self.clearly_apart(axis, p) {
+            return None;
+        }
         let s = axis.nearest_s(p);
         let contact = axis.point_at(s);
         let towards = contact - p;

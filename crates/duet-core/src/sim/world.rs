@@ -99,7 +99,9 @@ impl World {
 
     /// Whether robot `i` touches a wall (MODEL 5.4).
     pub fn crashed(&self, i: usize) -> bool {
-        self.arena.wall_clearance(self.poses[i].position) <= self.radius + 1e-9
+        let p = self.poses[i].position;
+        let limit = self.radius + 1e-9;
+        self.arena.half_width - p.x.abs() <= limit || self.arena.half_length - p.y.abs() <= limit
     }
 
     /// Why robot `i` cannot stand at `pose`, if it cannot.
@@ -130,9 +132,11 @@ impl World {
     }
 
     /// Commanded displacement and heading change of robot `i` this cycle, noise included.
+    #[inline]
     fn displacement(&self, i: usize, wheels: [f64; 2], rng: &mut Stream) -> (Vec2, f64) {
         let m = &self.motion;
-        let mut speed = wheels.map(|w| w.clamp(-m.max_wheel_speed, m.max_wheel_speed));
+        let max = m.max_wheel_speed;
+        let mut speed = wheels.map(|w| if w > max { max } else if w < -max { -max } else { w });
         if m.noisy {
             speed = speed.map(|w| w * rng.noise_factor(m.motor_noise));
         }
@@ -147,27 +151,39 @@ impl World {
     /// Where robot `i` ends up heading for `target`: slid along the door, kept out of the other
     /// robot and stopped at the walls (touching one is a crash, judged by the trial), or left
     /// where it was when these cannot all be met.
+    #[inline]
     fn reachable(&self, i: usize, target: Vec2) -> Vec2 {
         let from = self.poses[i].position;
         let other = self.poses[1 - i].position;
         let apart = 2.0 * self.radius;
+        // beyond these squared distances the exact tests below cannot fail, so no sqrt is needed
+        let apart_sq_safe = (apart + 1e-6) * (apart + 1e-6);
         let (hx, hy) = (self.arena.half_width - self.radius, self.arena.half_length - self.radius);
         let axis = &self.door_axis;
+        let normal = axis.dir.perp();
+        let clearance = self.door.clearance;
         let fits = |p: Vec2| {
-            axis.distance(p) >= self.door.clearance - 1e-9 && (p - other).norm() >= apart - 1e-9
+            // the distance to the bar is at least the distance to its line
+            let door_ok = p.dot(normal).abs() >= clearance || axis.distance(p) >= clearance - 1e-9;
+            let gap_sq = (p - other).norm_sq();
+            door_ok && (gap_sq >= apart * apart || (p - other).norm() >= apart - 1e-9)
         };
         let mut p = target;
         for _ in 0..4 {
-            p = self.door.slide(axis, p);
-            let gap = p - other;
-            let d = gap.norm();
-            if d < apart {
-                if d == 0.0 {
-                    return from;
-                }
-                p = other + gap * (apart / d);
+            if p.dot(normal).abs() < clearance + 1e-6 {
+                p = self.door.slide(axis, p);
             }
-            p = Vec2::new(p.x.clamp(-hx, hx), p.y.clamp(-hy, hy));
+            let gap = p - other;
+            if gap.norm_sq() < apart_sq_safe {
+                let d = gap.norm();
+                if d < apart {
+                    if d == 0.0 {
+                        return from;
+                    }
+                    p = other + gap * (apart / d);
+                }
+            }
+            p = Vec2::new(clamp(p.x, hx), clamp(p.y, hy));
             if fits(p) {
                 return p;
             }
@@ -192,6 +208,18 @@ impl World {
             self.poses[i].turn(dh);
         }
         self.speakers = speakers;
+    }
+}
+
+/// `x` clamped to [-h, h]; plain comparisons, as positions are finite.
+#[inline]
+fn clamp(x: f64, h: f64) -> f64 {
+    if x > h {
+        h
+    } else if x < -h {
+        -h
+    } else {
+        x
     }
 }
 

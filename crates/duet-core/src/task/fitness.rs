@@ -168,7 +168,16 @@ impl TrialScorer {
         match phase_during {
             Phase::One => {
                 for i in 0..2 {
-                    self.zone_dmin[i] = self.zone_dmin[i].min(Self::zone_distance(w, self.start_sides[i], i));
+                    // only a distance below the best so far changes it; most cycles the squared
+                    // distance already shows it is not (the margin covers rounding)
+                    let light = w.arena.lights[if self.start_sides[i] == Side::Lower { 0 } else { 1 }];
+                    let reach = self.zone_dmin[i] + w.arena.zone_radius;
+                    if (w.poses[i].position - light).norm_sq() <= reach * reach * (1.0 + 1e-9) {
+                        let d = Self::zone_distance(w, self.start_sides[i], i);
+                        if d < self.zone_dmin[i] {
+                            self.zone_dmin[i] = d;
+                        }
+                    }
                     self.longest_stay[i] = self.longest_stay[i].max(seq.trial.zone_stay[i]);
                 }
             }
