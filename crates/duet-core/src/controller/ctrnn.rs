@@ -56,20 +56,22 @@ impl Ctrnn {
     /// from the updated potentials.
     pub fn step(&mut self, fs: f64, si: f64) -> CtrnnOutput {
         let p = &self.params;
-        let mut firing = [0.0; NEURONS];
-        for j in 0..NEURONS {
-            firing[j] = sigmoid(self.y[j] + p.bias[j]);
-        }
         let input = [p.gain * fs, p.gain * si, 0.0, 0.0, 0.0, 0.0];
-        let mut next = self.y;
+        let mut drive = [0.0; NEURONS];
         for i in 0..NEURONS {
-            let mut drive = input[i] - self.y[i];
-            for j in 0..NEURONS {
-                drive += p.weights[j][i] * firing[j];
-            }
-            next[i] += self.rate[i] * drive;
+            drive[i] = input[i] - self.y[i];
         }
-        self.y = next;
+        // row j of the weights is contiguous, so each presynaptic neuron's contribution to all
+        // six sums is one vector operation; every sum still adds in the order j = 0..5
+        for j in 0..NEURONS {
+            let firing = sigmoid(self.y[j] + p.bias[j]);
+            for i in 0..NEURONS {
+                drive[i] += p.weights[j][i] * firing;
+            }
+        }
+        for i in 0..NEURONS {
+            self.y[i] += self.rate[i] * drive[i];
+        }
         // sigma(x) >= 0.5 exactly when x >= 0
         CtrnnOutput { speaker: self.y[4] + p.bias[4] >= 0.0, sc: self.y[5] + p.bias[5] >= 0.0 }
     }
