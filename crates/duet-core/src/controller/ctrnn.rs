@@ -6,7 +6,7 @@
 //! integrated with forward Euler. Neuron 1 takes the floor sensor, neuron 2 the microphone;
 //! neuron 5 drives the speaker and neuron 6 the categorisation signal Sc.
 
-use crate::controller::exp::exp;
+use crate::controller::exp::{exp, exp_each};
 
 pub const NEURONS: usize = 6;
 
@@ -63,8 +63,13 @@ impl Ctrnn {
         }
         // row j of the weights is contiguous, so each presynaptic neuron's contribution to all
         // six sums is one vector operation; every sum still adds in the order j = 0..5
+        let mut minus = [0.0; NEURONS];
         for j in 0..NEURONS {
-            let firing = sigmoid(self.y[j] + p.bias[j]);
+            minus[j] = -(self.y[j] + p.bias[j]);
+        }
+        let e = exp_each(minus);
+        for j in 0..NEURONS {
+            let firing = 1.0 / (1.0 + e[j]);
             for i in 0..NEURONS {
                 drive[i] += p.weights[j][i] * firing;
             }

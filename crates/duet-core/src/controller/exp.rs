@@ -46,9 +46,46 @@ pub fn exp(x: f64) -> f64 {
     f64::from_bits((scaled.to_bits() as i64 + ((k >> 6) << 52)) as u64)
 }
 
+/// [`exp`] of each element, with the same bits, written lane by lane so that the compiler
+/// can evaluate several at once in vector registers.
+#[inline]
+pub fn exp_each<const N: usize>(x: [f64; N]) -> [f64; N] {
+    if !x.iter().all(|v| v.abs() <= 700.0) {
+        return x.map(exp);
+    }
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let mut out = [0.0; N];
+    for i in 0..N {
+        let shifted = x[i] * INV_STEP + ROUND;
+        let kf = shifted - ROUND;
+        let k = shifted.to_bits().wrapping_sub(ROUND.to_bits());
+        let r = (x[i] - kf * STEP_HI) - kf * STEP_LO;
+        let q = r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0)))));
+        let t = f64::from_bits(TWO_POW[(k & 63) as usize]);
+        let scaled = t + t * q;
+        // (k >> 6) << 52 for the signed k, without a 64-bit arithmetic shift
+        out[i] = f64::from_bits(scaled.to_bits().wrapping_add((k << 46) & 0xfff0_0000_0000_0000));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
-    use super::exp;
+    use super::{exp, exp_each};
+
+    #[test]
+    fn the_lane_form_gives_the_same_bits() {
+        for i in -70_000..=70_000 {
+            let x = [i as f64 * 0.01 + 0.000_123_4, -(i as f64) * 0.0037, i as f64 * 1e-7];
+            let each = exp_each(x);
+            for (a, b) in x.map(exp).iter().zip(each) {
+                assert_eq!(a.to_bits(), b.to_bits());
+            }
+        }
+        let mixed = exp_each([1.0, 1000.0, -1000.0, f64::NAN]);
+        assert_eq!(&mixed[..3], &[exp(1.0), f64::INFINITY, 0.0]);
+        assert!(mixed[3].is_nan());
+    }
 
     #[test]
     fn matches_the_system_exponential_to_about_an_ulp() {

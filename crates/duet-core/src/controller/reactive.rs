@@ -3,6 +3,7 @@
 //! eight inputs IR1..IR5, AL1, AL2, Sc; wheel speed_k = 2 v_max sigma(y_k) - v_max.
 
 use crate::controller::ctrnn::sigmoid;
+use crate::controller::exp::exp_each;
 
 pub const INPUTS: usize = 8;
 
@@ -62,7 +63,8 @@ impl Reactive {
             y[0] += p.weights[j][0] * change;
             y[1] += p.weights[j][1] * change;
         }
-        y.map(|v| 2.0 * max_speed * sigmoid(v) - max_speed)
+        let e = exp_each([-y[0], -y[1]]);
+        e.map(|e| 2.0 * max_speed * (1.0 / (1.0 + e)) - max_speed)
     }
 }
 
