@@ -54,14 +54,13 @@ impl Reactive {
     pub fn wheels(&self, inputs: &[f64; INPUTS], max_speed: f64) -> [f64; 2] {
         let p = &self.params;
         let mut y = self.base;
-        for (j, &input) in inputs.iter().enumerate() {
-            if input == 0.0 {
-                continue;
+        for (w, &input) in p.weights.iter().zip(inputs) {
+            if input != 0.0 {
+                let firing = if input == 1.0 { self.firing_at_one } else { sigmoid(p.gain * input + p.bias) };
+                let change = firing - self.firing_at_zero;
+                y[0] += w[0] * change;
+                y[1] += w[1] * change;
             }
-            let firing = if input == 1.0 { self.firing_at_one } else { sigmoid(p.gain * input + p.bias) };
-            let change = firing - self.firing_at_zero;
-            y[0] += p.weights[j][0] * change;
-            y[1] += p.weights[j][1] * change;
         }
         let e = exp_each([-y[0], -y[1]]);
         e.map(|e| 2.0 * max_speed * (1.0 / (1.0 + e)) - max_speed)
