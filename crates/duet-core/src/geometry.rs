@@ -152,17 +152,10 @@ pub fn ray_centred_box(origin: Vec2, dir: Vec2, axis: Vec2, half_length: f64, ha
     let normal = axis.perp();
     let o = [origin.dot(axis), origin.dot(normal)];
     let d = [dir.dot(axis), dir.dot(normal)];
-    ray_centred_box_local(o, d, [half_length, half_width])
-}
-
-/// [`ray_centred_box`] in the box's own frame: origin `o` and direction `d` as (along the
-/// axis, across it), half-extents `half` likewise.
-#[inline]
-pub(crate) fn ray_centred_box_local(o: [f64; 2], d: [f64; 2], half: [f64; 2]) -> Option<f64> {
-    let half_width = half[1];
     if (o[1] > half_width && d[1] >= 0.0) || (o[1] < -half_width && d[1] <= 0.0) {
         return None; // beside the box's long face and heading away from it
     }
+    let half = [half_length, half_width];
     let (mut t_in, mut t_out) = (0.0f64, f64::INFINITY);
     for k in 0..2 {
         if d[k].abs() < 1e-12 {

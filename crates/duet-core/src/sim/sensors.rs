@@ -2,7 +2,7 @@
 //! sensors, the floor sensor and the microphone.
 
 use crate::config::Config;
-use crate::geometry::{ray_centred_box_local, ray_circle_from, Vec2};
+use crate::geometry::{ray_circle_from, Vec2};
 use crate::rng::Stream;
 use crate::sim::world::World;
 
@@ -85,10 +85,11 @@ impl Sensors {
         let near_other = oc_sq < other_reach * other_reach;
         let circle_c = oc_sq - world.radius * world.radius;
         if near_wall || near_door || near_other {
-            for (k, offset) in self.ir_offsets.iter().enumerate() {
-                let dir = pose.dir().rotated(*offset);
-                let mut t = reach;
-                if near_wall {
+            // obstacle by obstacle, each over all five rays: only the near ones are visited
+            let dirs = self.ir_offsets.map(|offset| pose.dir().rotated(offset));
+            let mut t = [reach; 5];
+            if near_wall {
+                for (t, dir) in t.iter_mut().zip(&dirs) {
                     // the wall a ray heads for is the only one it can meet
                     let tx = if dir.x > 1e-12 {
                         if near_east { (arena.half_width - origin.x) / dir.x } else { reach }
@@ -104,24 +105,27 @@ impl Sensors {
                     } else {
                         reach
                     };
-                    t = min_non_negative(t, tx);
-                    t = min_non_negative(t, ty);
+                    *t = min_non_negative(min_non_negative(*t, tx), ty);
                 }
-                if near_door {
+            }
+            if near_door {
+                for (t, dir) in t.iter_mut().zip(&dirs) {
                     let d = [dir.dot(axis.dir), dir.dot(normal)];
-                    if let Some(hit) = ray_centred_box_local(door_o, d, door_half) {
-                        if hit < t {
-                            t = hit;
+                    if let Some(hit) = door_hit(door_o, d, door_half, *t) {
+                        *t = hit;
+                    }
+                }
+            }
+            if near_other {
+                for (t, dir) in t.iter_mut().zip(&dirs) {
+                    if let Some(hit) = ray_circle_from(oc, circle_c, *dir) {
+                        if hit < *t {
+                            *t = hit;
                         }
                     }
                 }
-                if near_other {
-                    if let Some(hit) = ray_circle_from(oc, circle_c, dir) {
-                        if hit < t {
-                            t = hit;
-                        }
-                    }
-                }
+            }
+            for (k, &t) in t.iter().enumerate() {
                 if t < reach {
                     let value = unit_clamp(1.0 - (t - world.radius) / self.ir_range);
                     out[IR1 + k] = self.noisy(value, self.ir_noise, rng);
@@ -181,4 +185,36 @@ fn min_non_negative(t: f64, wall: f64) -> f64 {
     } else {
         t
     }
+}
+
+/// [`crate::geometry::ray_centred_box`] in the door's frame (origin `o`, direction `d`, half
+/// extents `half`, each as (along the axis, across it)), reporting only a hit nearer than
+/// `limit`. The thin axis is tried first: its entry distance alone often exceeds `limit`.
+#[inline]
+fn door_hit(o: [f64; 2], d: [f64; 2], half: [f64; 2], limit: f64) -> Option<f64> {
+    if (o[1] > half[1] && d[1] >= 0.0) || (o[1] < -half[1] && d[1] <= 0.0) {
+        return None; // beside the box's long face and heading away from it
+    }
+    let (mut t_in, mut t_out) = (0.0f64, f64::INFINITY);
+    for k in [1, 0] {
+        if d[k].abs() < 1e-12 {
+            if o[k].abs() > half[k] {
+                return None;
+            }
+        } else {
+            let a = (-half[k] - o[k]) / d[k];
+            let b = (half[k] - o[k]) / d[k];
+            let (near, far) = if a < b { (a, b) } else { (b, a) };
+            if near > t_in {
+                t_in = near;
+            }
+            if far < t_out {
+                t_out = far;
+            }
+        }
+        if t_in >= limit {
+            return None;
+        }
+    }
+    (t_in <= t_out).then_some(t_in)
 }
