@@ -98,9 +98,6 @@ pub fn exp(x: f64) -> f64 {
 /// can evaluate several at once in vector registers.
 #[inline]
 pub fn exp_each<const N: usize>(x: [f64; N]) -> [f64; N] {
-    if !x.iter().all(|v| v.abs() <= 700.0) {
-        return x.map(exp);
-    }
     const ROUND: f64 = 6_755_399_441_055_744.0;
     let mut out = [0.0; N];
     for i in 0..N {
@@ -113,6 +110,15 @@ pub fn exp_each<const N: usize>(x: [f64; N]) -> [f64; N] {
         let scaled = t + t * q;
         // (k >> 8) << 52 for the signed k, without a 64-bit arithmetic shift
         out[i] = f64::from_bits(scaled.to_bits().wrapping_add((k << 44) & 0xfff0_0000_0000_0000));
+    }
+    // lanes out of the table's range (rare) are redone afterwards, so the common path has no
+    // branch; the arithmetic above is harmless for any input
+    if !x.iter().all(|v| v.abs() <= 700.0) {
+        for (o, &v) in out.iter_mut().zip(&x) {
+            if !(v.abs() <= 700.0) {
+                *o = v.exp();
+            }
+        }
     }
     out
 }
