@@ -152,6 +152,16 @@ impl TrialScorer {
         }
     }
 
+    /// Whether robot `i` may now be nearer its push point than ever before in phase 2: false
+    /// when its squared distance already shows it is not (the margin covers rounding).
+    fn may_approach(&self, w: &World, i: usize) -> bool {
+        if self.p.shaping != Phase2Shaping::PushPoint {
+            return true;
+        }
+        let best = self.phase_two_dmin[i];
+        (w.poses[i].position - self.push_point(i)).norm_sq() <= best * best * (1.0 + 1e-9)
+    }
+
     fn goal(&self, w: &World, i: usize) -> f64 {
         goal_distance(w.poses[i].position, self.start_sides[i], self.p.success_distance)
     }
@@ -183,7 +193,10 @@ impl TrialScorer {
             }
             Phase::Two => {
                 let correct = self.environment.rotation() == Rotation::Anticlockwise;
-                self.widest = self.widest.max(w.door_angle().abs());
+                let angle = w.door_angle().abs();
+                if angle > self.widest {
+                    self.widest = angle;
+                }
                 if self.beyond_g0.is_none() && self.widest >= self.p.opening_target {
                     let g0 = [0, 1].map(|i| self.goal(w, i));
                     self.beyond_g0 = Some(g0);
@@ -191,11 +204,16 @@ impl TrialScorer {
                 }
                 for i in 0..2 {
                     self.sc_correct[i] += (sc[i] == correct) as u32;
-                    self.phase_two_dmin[i] = self.phase_two_dmin[i].min(self.approach_distance(w, i));
+                    if self.may_approach(w, i) {
+                        let d = self.approach_distance(w, i);
+                        if d < self.phase_two_dmin[i] {
+                            self.phase_two_dmin[i] = d;
+                        }
+                    }
                     let g = self.goal(w, i);
                     self.reached_goal[i] |= g == 0.0;
-                    if self.beyond_g0.is_some() {
-                        self.beyond_gmin[i] = self.beyond_gmin[i].min(g);
+                    if self.beyond_g0.is_some() && g < self.beyond_gmin[i] {
+                        self.beyond_gmin[i] = g;
                     }
                 }
             }
