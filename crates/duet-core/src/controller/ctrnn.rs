@@ -54,6 +54,7 @@ impl Ctrnn {
 
     /// One Euler step with floor reading `fs` and microphone reading `si`; outputs are read
     /// from the updated potentials.
+    #[inline(always)]
     pub fn step(&mut self, fs: f64, si: f64) -> CtrnnOutput {
         let p = &self.params;
         let input = [p.gain * fs, p.gain * si, 0.0, 0.0, 0.0, 0.0];

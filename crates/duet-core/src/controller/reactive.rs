@@ -51,6 +51,7 @@ impl Reactive {
         &self.params
     }
 
+    #[inline(always)]
     pub fn wheels(&self, inputs: &[f64; INPUTS], max_speed: f64) -> [f64; 2] {
         let p = &self.params;
         let mut y = self.base;
