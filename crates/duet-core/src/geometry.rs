@@ -17,7 +17,7 @@ impl Vec2 {
 
     /// The unit vector at `angle` radians from +x, anticlockwise.
     pub fn from_angle(angle: f64) -> Self {
-        let (s, c) = angle.sin_cos();
+        let (s, c) = crate::trig::sin_cos(angle);
         Self { x: c, y: s }
     }
 
@@ -98,7 +98,14 @@ impl CentredSegment {
 
     /// Signed position along the segment of the point nearest to `p`.
     pub fn nearest_s(&self, p: Vec2) -> f64 {
-        p.dot(self.dir).clamp(-self.half_length, self.half_length)
+        let s = p.dot(self.dir);
+        if s > self.half_length {
+            self.half_length
+        } else if s < -self.half_length {
+            -self.half_length
+        } else {
+            s
+        }
     }
 
     pub fn point_at(&self, s: f64) -> Vec2 {
@@ -113,8 +120,14 @@ impl CentredSegment {
 /// Distance along the ray `origin + t dir` (unit `dir`) to a circle, if it hits with t >= 0.
 pub fn ray_circle(origin: Vec2, dir: Vec2, centre: Vec2, radius: f64) -> Option<f64> {
     let oc = origin - centre;
+    ray_circle_from(oc, oc.norm_sq() - radius * radius, dir)
+}
+
+/// [`ray_circle`] with the parts that do not depend on the direction given: `oc` = origin -
+/// centre and `c` = |oc|^2 - radius^2, so that several rays from one origin share them.
+#[inline]
+pub(crate) fn ray_circle_from(oc: Vec2, c: f64, dir: Vec2) -> Option<f64> {
     let b = oc.dot(dir);
-    let c = oc.norm_sq() - radius * radius;
     if b > 0.0 && c > 0.0 {
         return None; // outside and heading away
     }

@@ -6,7 +6,7 @@
 //! integrated with forward Euler. Neuron 1 takes the floor sensor, neuron 2 the microphone;
 //! neuron 5 drives the speaker and neuron 6 the categorisation signal Sc.
 
-use crate::controller::exp::exp;
+use crate::controller::exp::{exp, exp_each};
 
 pub const NEURONS: usize = 6;
 
@@ -54,22 +54,30 @@ impl Ctrnn {
 
     /// One Euler step with floor reading `fs` and microphone reading `si`; outputs are read
     /// from the updated potentials.
+    #[inline(always)]
     pub fn step(&mut self, fs: f64, si: f64) -> CtrnnOutput {
         let p = &self.params;
-        let mut firing = [0.0; NEURONS];
-        for j in 0..NEURONS {
-            firing[j] = sigmoid(self.y[j] + p.bias[j]);
-        }
         let input = [p.gain * fs, p.gain * si, 0.0, 0.0, 0.0, 0.0];
-        let mut next = self.y;
+        let mut drive = [0.0; NEURONS];
         for i in 0..NEURONS {
-            let mut drive = input[i] - self.y[i];
-            for j in 0..NEURONS {
-                drive += p.weights[j][i] * firing[j];
-            }
-            next[i] += self.rate[i] * drive;
+            drive[i] = input[i] - self.y[i];
         }
-        self.y = next;
+        // row j of the weights is contiguous, so each presynaptic neuron's contribution to all
+        // six sums is one vector operation; every sum still adds in the order j = 0..5
+        let mut minus = [0.0; NEURONS];
+        for j in 0..NEURONS {
+            minus[j] = -(self.y[j] + p.bias[j]);
+        }
+        let e = exp_each(minus);
+        for j in 0..NEURONS {
+            let firing = 1.0 / (1.0 + e[j]);
+            for i in 0..NEURONS {
+                drive[i] += p.weights[j][i] * firing;
+            }
+        }
+        for i in 0..NEURONS {
+            self.y[i] += self.rate[i] * drive[i];
+        }
         // sigma(x) >= 0.5 exactly when x >= 0
         CtrnnOutput { speaker: self.y[4] + p.bias[4] >= 0.0, sc: self.y[5] + p.bias[5] >= 0.0 }
     }

@@ -3,6 +3,7 @@
 //! eight inputs IR1..IR5, AL1, AL2, Sc; wheel speed_k = 2 v_max sigma(y_k) - v_max.
 
 use crate::controller::ctrnn::sigmoid;
+use crate::controller::exp::exp_each;
 
 pub const INPUTS: usize = 8;
 
@@ -50,19 +51,20 @@ impl Reactive {
         &self.params
     }
 
+    #[inline(always)]
     pub fn wheels(&self, inputs: &[f64; INPUTS], max_speed: f64) -> [f64; 2] {
         let p = &self.params;
         let mut y = self.base;
-        for (j, &input) in inputs.iter().enumerate() {
-            if input == 0.0 {
-                continue;
+        for (w, &input) in p.weights.iter().zip(inputs) {
+            if input != 0.0 {
+                let firing = if input == 1.0 { self.firing_at_one } else { sigmoid(p.gain * input + p.bias) };
+                let change = firing - self.firing_at_zero;
+                y[0] += w[0] * change;
+                y[1] += w[1] * change;
             }
-            let firing = if input == 1.0 { self.firing_at_one } else { sigmoid(p.gain * input + p.bias) };
-            let change = firing - self.firing_at_zero;
-            y[0] += p.weights[j][0] * change;
-            y[1] += p.weights[j][1] * change;
         }
-        y.map(|v| 2.0 * max_speed * sigmoid(v) - max_speed)
+        let e = exp_each([-y[0], -y[1]]);
+        e.map(|e| 2.0 * max_speed * (1.0 / (1.0 + e)) - max_speed)
     }
 }
 
