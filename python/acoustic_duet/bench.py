@@ -20,7 +20,6 @@ from importlib import resources
 import numpy as np
 
 from .config import Config
-from .evaluation import evaluate
 
 FULL_EXPERIMENT_GENERATIONS = 10 * 4800
 
@@ -31,11 +30,15 @@ def bench_population() -> np.ndarray:
 
 
 def _timed(population: np.ndarray, config: Config, generations: int, threads: int) -> tuple[float, int]:
+    """Seconds and cycles of ``generations`` generations of evolution from ``population``,
+    exactly as ``duet evolve`` steps them (evaluation, statistics, breeding)."""
+    from . import _core
+
+    evo = _core.Evolution(config.to_json(), 12345, threads, 1000, population)
     cycles = 0
     start = time.perf_counter()
-    for g in range(generations):
-        result = evaluate(population, config, seed=12345, generation=g, threads=threads)
-        cycles += int(result.trials.cycles.sum())
+    for _ in range(generations):
+        cycles += int(evo.step()["cycles"])
     return time.perf_counter() - start, cycles
 
 
@@ -51,7 +54,7 @@ def run_bench(threads: int = 0, generations: int = 3) -> dict:
     config = Config.preset("paper")
     population = bench_population()
     all_threads = threads or os.cpu_count() or 1
-    _timed(population[:8], config, 1, 1)  # warm up
+    _timed(population, config, 1, all_threads)  # warm up
     t1, c1 = _timed(population, config, generations, 1)
     tn, cn = _timed(population, config, generations, all_threads)
     seconds_per_generation = tn / generations

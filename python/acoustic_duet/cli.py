@@ -180,8 +180,12 @@ def verify(directory, threads, every) -> None:
         else:
             failed = True
             g, stored, again = r.mismatches[0]
+            from .runs import code_version
+
+            made_by = "" if r.code_version == code_version() else \
+                f" (the run was computed by {r.code_version}, this is {code_version()})"
             click.echo(f"run {r.run}: {len(r.mismatches)} of {r.checked} differ; first at generation {g}: "
-                       f"stored {stored!r}, re-evaluated {again!r}", err=True)
+                       f"stored {stored!r}, re-evaluated {again!r}{made_by}", err=True)
     if failed:
         sys.exit(1)
 

@@ -72,6 +72,7 @@ class VerifyResult:
     run: int
     checked: int
     mismatches: list[tuple[int, float, float]]
+    code_version: str = ""
 
     @property
     def ok(self) -> bool:
@@ -94,7 +95,7 @@ def verify_runs(out: str | Path, threads: int = 0, every: int = 1) -> list[Verif
                 checked += 1
                 if np.float64(again).tobytes() != np.float64(stored).tobytes():
                     mismatches.append((generation, stored, again))
-            results.append(VerifyResult(info.run, checked, mismatches))
+            results.append(VerifyResult(info.run, checked, mismatches, info.code_version))
     return results
 
 
