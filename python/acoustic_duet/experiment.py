@@ -168,8 +168,13 @@ class _Driver:
         if self.on_generation:
             self.on_generation(info, stats, seconds, pid)
 
-    def stopping(self) -> bool:
-        return bool(self.stop and self.stop.requested)
+    def take_generation(self, message: tuple, halt: threading.Event) -> None:
+        """Commits a ("generation", run, stats, population, generation, seconds, pid) message
+        and raises ``halt`` once a stop has been requested."""
+        _, run, stats, population, generation, seconds, pid = message
+        self.commit(run, stats, population, generation, seconds, pid)
+        if self.stop and self.stop.requested:
+            halt.set()
 
 
 def _run_local(driver: _Driver, tasks: list[RunTask], cores: int) -> bool:
@@ -206,10 +211,7 @@ def _run_local(driver: _Driver, tasks: list[RunTask], cores: int) -> bool:
         message = driver.messages.get()
         kind = message[0]
         if kind == "generation":
-            _, run, stats, population, generation, seconds, pid = message
-            driver.commit(run, stats, population, generation, seconds, pid)
-            if driver.stopping():
-                halt.set()
+            driver.take_generation(message, halt)
         elif kind == "finished":
             driver.store.set_status(message[1], "finished")
         elif kind == "error":
@@ -270,10 +272,7 @@ def _run_ray(driver: _Driver, tasks: list[RunTask], address: Optional[str], thre
         message = driver.messages.get()
         kind, run = message[0], message[1]
         if kind == "generation":
-            _, run, stats, population, generation, seconds, pid = message
-            driver.commit(run, stats, population, generation, seconds, pid)
-            if driver.stopping():
-                halt.set()
+            driver.take_generation(message, halt)
         elif kind == "finished":
             driver.store.set_status(run, "finished")
             running -= 1

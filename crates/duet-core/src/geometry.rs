@@ -152,12 +152,20 @@ pub fn ray_centred_box(origin: Vec2, dir: Vec2, axis: Vec2, half_length: f64, ha
     let normal = axis.perp();
     let o = [origin.dot(axis), origin.dot(normal)];
     let d = [dir.dot(axis), dir.dot(normal)];
-    if (o[1] > half_width && d[1] >= 0.0) || (o[1] < -half_width && d[1] <= 0.0) {
+    box_hit_in_frame(o, d, [half_length, half_width], f64::INFINITY)
+}
+
+/// The slab test of [`ray_centred_box`] in the box's own frame: origin `o`, direction `d` and
+/// half extents `half`, each as (along the long axis, across it); only a hit nearer than
+/// `limit` is reported. The thin axis is tried first, since its entry distance alone often
+/// exceeds `limit`.
+#[inline]
+pub fn box_hit_in_frame(o: [f64; 2], d: [f64; 2], half: [f64; 2], limit: f64) -> Option<f64> {
+    if (o[1] > half[1] && d[1] >= 0.0) || (o[1] < -half[1] && d[1] <= 0.0) {
         return None; // beside the box's long face and heading away from it
     }
-    let half = [half_length, half_width];
     let (mut t_in, mut t_out) = (0.0f64, f64::INFINITY);
-    for k in 0..2 {
+    for k in [1, 0] {
         if d[k].abs() < 1e-12 {
             if o[k].abs() > half[k] {
                 return None;
@@ -172,6 +180,9 @@ pub fn ray_centred_box(origin: Vec2, dir: Vec2, axis: Vec2, half_length: f64, ha
             if far < t_out {
                 t_out = far;
             }
+        }
+        if t_in >= limit {
+            return None;
         }
     }
     (t_in <= t_out).then_some(t_in)

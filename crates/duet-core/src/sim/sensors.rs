@@ -2,7 +2,7 @@
 //! sensors, the floor sensor and the microphone.
 
 use crate::config::Config;
-use crate::geometry::{ray_circle_from, Vec2};
+use crate::geometry::{box_hit_in_frame, ray_circle_from, Vec2};
 use crate::rng::Stream;
 use crate::sim::world::World;
 
@@ -111,7 +111,7 @@ impl Sensors {
             if near_door {
                 for (t, dir) in t.iter_mut().zip(&dirs) {
                     let d = [dir.dot(axis.dir), dir.dot(normal)];
-                    if let Some(hit) = door_hit(door_o, d, door_half, *t) {
+                    if let Some(hit) = box_hit_in_frame(door_o, d, door_half, *t) {
                         *t = hit;
                     }
                 }
@@ -185,36 +185,4 @@ fn min_non_negative(t: f64, wall: f64) -> f64 {
     } else {
         t
     }
-}
-
-/// [`crate::geometry::ray_centred_box`] in the door's frame (origin `o`, direction `d`, half
-/// extents `half`, each as (along the axis, across it)), reporting only a hit nearer than
-/// `limit`. The thin axis is tried first: its entry distance alone often exceeds `limit`.
-#[inline]
-fn door_hit(o: [f64; 2], d: [f64; 2], half: [f64; 2], limit: f64) -> Option<f64> {
-    if (o[1] > half[1] && d[1] >= 0.0) || (o[1] < -half[1] && d[1] <= 0.0) {
-        return None; // beside the box's long face and heading away from it
-    }
-    let (mut t_in, mut t_out) = (0.0f64, f64::INFINITY);
-    for k in [1, 0] {
-        if d[k].abs() < 1e-12 {
-            if o[k].abs() > half[k] {
-                return None;
-            }
-        } else {
-            let a = (-half[k] - o[k]) / d[k];
-            let b = (half[k] - o[k]) / d[k];
-            let (near, far) = if a < b { (a, b) } else { (b, a) };
-            if near > t_in {
-                t_in = near;
-            }
-            if far < t_out {
-                t_out = far;
-            }
-        }
-        if t_in >= limit {
-            return None;
-        }
-    }
-    (t_in <= t_out).then_some(t_in)
 }
