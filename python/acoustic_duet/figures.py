@@ -175,4 +175,5 @@ def intervention_bars(results: dict[str, dict[str, "object"]], out: Path) -> lis
         ax.set_xticks(range(4), ENVIRONMENTS)
         ax.set(ylabel="success %", ylim=(0, 105), title=f"{run}: success under interventions")
         ax.legend(fontsize=7, ncol=3, loc="upper right")
+    fig.tight_layout()
     return _save(fig, out, "fig_interventions", data)
