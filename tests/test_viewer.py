@@ -5,7 +5,6 @@ import math
 import os
 import shutil
 
-import numpy as np
 import pytest
 
 import acoustic_duet as ad
@@ -151,7 +150,7 @@ def test_mp4_without_ffmpeg_is_a_clear_error(frame, tmp_path, monkeypatch):
 
 def test_replay_cli_from_a_trace_file(duet, frame, tmp_path):
     frame.to_csv(tmp_path / "t.csv", index=False)
-    proc = duet("replay", "--trace", tmp_path / "t.csv", "--out", tmp_path / "r.html", check=True)
+    duet("replay", "--trace", tmp_path / "t.csv", "--out", tmp_path / "r.html", check=True)
     text = (tmp_path / "r.html").read_text()
     assert '"cycles":150' in text
     assert "http://" not in text and "https://" not in text, "nothing to fetch"

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import html
 from pathlib import Path
 from typing import Optional
 
 from .analysis import latest_post, select_genotype, trace_champion
 from .figures import RunRef, fitness_curves, intervention_bars, protocol_traces, success_heatmap
-from .post import Intervention, is_successful, summarise
+from .post import is_successful, summarise
 from .protocol import protocol_measures
 from .simulation import ENVIRONMENTS
 from .store import RunStore

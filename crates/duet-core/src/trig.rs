@@ -1,8 +1,10 @@
 //! A portable sine and cosine for the angles the simulation turns through: plain f64
 //! arithmetic (fdlibm's kernels after a two-part reduction by pi/2), so every platform gives
 //! the same bits, and cheaper than the system's `sin_cos` here.
+// the constants are written to the last digit of their source on purpose
+#![allow(clippy::excessive_precision)]
 
-const INV_PIO2: f64 = 6.36619772367581382433e-01;
+const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 /// pi/2 in two parts: the first has 33 significant bits, so n * PIO2_HI is exact for small n.
 const PIO2_HI: f64 = 1.57079632673412561417e+00;
 const PIO2_LO: f64 = 6.07710050650619224932e-11;

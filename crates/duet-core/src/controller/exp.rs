@@ -1,5 +1,7 @@
 //! A portable exponential: plain f64 arithmetic and a table, so every platform and compiler
 //! gives the same bits (a system libm need not), and faster than the system's here.
+// the constants are written to the last digit of their source on purpose
+#![allow(clippy::excessive_precision)]
 
 /// 2^(j/256) for j = 0..255, correctly rounded.
 const TWO_POW: [u64; 256] = [
