@@ -169,3 +169,19 @@ def test_config_command_prints_every_field_and_round_trips(duet, tmp_path):
     assert "population = 100" in again
     bad = duet("config", "--set", "ga.elite=90")
     assert bad.returncode != 0 and "ga.elite" in bad.stderr
+
+
+def test_champions_store_keeps_each_runs_best_and_re_evaluates_it(duet, tmp_path):
+    out = tmp_path / "full"
+    duet("evolve", "--generations", 4, "--runs", 2, "--seed", 3, "--out", out, *TINY, check=True)
+    duet("champions", out, "--out", tmp_path / "champ", check=True)
+    for run in (0, 1):
+        full, small = ad.load_run(out, run), ad.load_run(tmp_path / "champ", run)
+        assert small.seed == full.seed and small.config == full.config
+        assert len(small.history) == 1
+        assert small.best_record()[:3] == full.best_record()[:3]
+        assert np.array_equal(small.best_genotype(), full.best_genotype())
+    ok = duet("verify", tmp_path / "champ")
+    assert ok.returncode == 0 and ok.stdout.count("identical to the bit") == 2
+    again = duet("champions", out, "--out", tmp_path / "champ")
+    assert again.returncode != 0 and "already holds" in again.stderr

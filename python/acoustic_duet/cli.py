@@ -190,6 +190,19 @@ def verify(directory, threads, every) -> None:
         sys.exit(1)
 
 
+@cli.command()
+@click.argument("directory", type=click.Path(file_okay=False))
+@click.option("--out", required=True, type=click.Path(file_okay=False), help="Directory of the new, small store.")
+def champions(directory, out) -> None:
+    """Copy each run's champion (and the keys that re-evaluate it) into a small store that
+    post-evaluate, trace, replay and verify work on without the full history."""
+    from .store import RunStore
+
+    with RunStore.open(directory) as store:
+        copied = store.copy_champions(out)
+    click.echo(f"{len(copied)} champion(s) copied into {out}")
+
+
 @cli.command("config")
 @with_config_options
 def show_config(preset, config_file, overrides) -> None:

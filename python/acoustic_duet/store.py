@@ -285,6 +285,32 @@ class RunStore:
                 (run,)):
             yield int(g), int(i), float(f), _array(blob, (67,))
 
+    def copy_champions(self, target: str | os.PathLike) -> list[int]:
+        """A new store at ``target`` holding every run (seed, config, condition, code version)
+        with only the generation row of its champion, the genotype with the highest fitness
+        over the run, together with the keys that re-evaluate it (seed, generation, index)."""
+        dest = RunStore.open(target, write=True, create=True)
+        try:
+            if dest.runs():
+                raise StoreError(f"{str(target)!r} already holds a run store")
+            copied = []
+            for info in self.runs():
+                if info.done == 0:
+                    continue
+                g, _, _, _ = self.best_genotype(info.run)
+                row = self._db.execute("SELECT * FROM generations WHERE run = ? AND generation = ?",
+                                       (info.run, g)).fetchone()
+                run = dest.add_run(info.seed, info.config, info.generations, info.code_version, info.condition)
+                with dest._transaction():
+                    dest._db.execute(f"INSERT INTO generations VALUES ({', '.join('?' * 11)})", (run, *row[1:]))
+                    dest._db.execute("UPDATE runs SET status = 'finished', elapsed = ? WHERE run = ?",
+                                     (info.elapsed, run))
+                copied.append(run)
+            dest._db.execute("VACUUM")
+            return copied
+        finally:
+            dest.close()
+
     # post-evaluations --------------------------------------------------------------------
     def add_post_evaluation(self, run: int, label: str, generation: int, genotype: np.ndarray, seed: int,
                             repetitions: int, intervention: str, code_version: str, trials) -> int:
