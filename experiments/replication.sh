@@ -11,7 +11,7 @@ runs=$(python -c "import acoustic_duet as ad; print(len(ad.RunStore.open('$store
 mkdir -p data/replication
 for run in $(seq 0 $((runs - 1))); do
   duet post-evaluate "$store" --run "$run" --repetitions 100 --export "data/replication/post_run$run.csv"
-  for iv in "--deafen both" "--mute both" "--deafen lower" "--deafen upper" "--clamp-sc 0" "--clamp-sc 1"; do
+  for iv in "--deafen both" "--mute both" "--clamp-sc 0" "--clamp-sc 1"; do
     duet post-evaluate "$store" --run "$run" --repetitions 100 $iv > /dev/null
   done
 done

@@ -1,0 +1,31 @@
+"""The shipped champions of the replication study re-post-evaluate to their documented success
+rates, within sampling error."""
+
+import math
+from pathlib import Path
+
+import pandas as pd
+
+import acoustic_duet as ad
+from acoustic_duet.post import post_evaluate, summarise
+
+DATA = Path(__file__).resolve().parent.parent / "data" / "replication"
+
+
+def test_a_shipped_champion_reproduces_its_documented_success_rates():
+    documented = {r: pd.read_csv(DATA / f"post_run{r}.csv", index_col=0) for r in range(10)}
+    # the champion with the most varied success (rates between 0 and 100 test the most)
+    run = max(documented, key=lambda r: documented[r]["success %"].mean())
+    champion = ad.load_run(DATA / "champions", run)
+    trials = post_evaluate(champion.best_genotype(), champion.config, seed=1, repetitions=4)
+    again = summarise(trials)
+    for env in ad.ENVIRONMENTS:
+        p = documented[run].loc[env, "success %"] / 100
+        n = again.loc[env, "trials"]
+        tolerance = 4 * math.sqrt(max(p * (1 - p), 0.01) / n)
+        assert abs(again.loc[env, "success %"] / 100 - p) <= tolerance, (run, env, p, again.loc[env, "success %"])
+
+
+def test_every_champion_verifies_to_the_bit(duet):
+    proc = duet("verify", DATA / "champions", check=True)
+    assert proc.stdout.count("all identical to the bit") == 10
