@@ -4,7 +4,6 @@ intervention on the sound channel or the categorisation."""
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from itertools import permutations
 from typing import Any, Optional
@@ -124,7 +123,3 @@ def trace_sequence(genotype: Any, config: Any = None, seed: int = 0, order=("E10
     frame.insert(0, "time", (np.arange(len(frame)) + 1) * config["trial.dt"])
     trial_frame = pd.DataFrame(trials, columns=["environment", "outcome", "cycles"])
     return frame, trial_frame, pd.DataFrame(starts)
-
-
-def intervention_json(iv: Intervention) -> str:
-    return json.dumps({"deafen": iv.deafen, "mute": iv.mute, "clamp_sc": iv.clamp_sc})

@@ -56,12 +56,7 @@ fn population_array<'py>(py: Python<'py>, population: &[Genotype]) -> PyResult<B
 #[pyo3(signature = (genes, config_json=None))]
 pub fn decode<'py>(py: Python<'py>, genes: Vec<f64>, config_json: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
     let config = parse_config(config_json).py()?;
-    let g: Genotype = genes.as_slice().try_into().map_err(|_| {
-        Error::invalid("genotype", format!("{} genes", genes.len()), &format!("{GENOTYPE_LENGTH} genes"))
-    }).py()?;
-    if let Some(bad) = g.iter().find(|x| !(0.0..=1.0).contains(*x)) {
-        return Err(Error::invalid("genotype gene", bad, "a number in [0, 1]")).py();
-    }
+    let g = one_genotype(genes).py()?;
     let d = decode_genes(&g, &config.controller);
     let out = PyDict::new(py);
     out.set_item("mm_weights", PyArray1::from_iter(py, d.mm.weights.iter().flatten().copied()).reshape([8, 2])?)?;

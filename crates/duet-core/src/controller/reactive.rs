@@ -47,10 +47,6 @@ impl Reactive {
         Self { params, firing_at_zero, firing_at_one, base }
     }
 
-    pub fn params(&self) -> &ReactiveParams {
-        &self.params
-    }
-
     #[inline(always)]
     pub fn wheels(&self, inputs: &[f64; INPUTS], max_speed: f64) -> [f64; 2] {
         let p = &self.params;
