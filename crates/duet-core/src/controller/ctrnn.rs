@@ -60,6 +60,35 @@ impl Ctrnn {
     /// from the updated potentials.
     #[inline(always)]
     pub fn step(&mut self, fs: f64, si: f64) -> CtrnnOutput {
+        let e = exp_each(self.minus_potentials());
+        self.integrate(fs, si, e)
+    }
+
+    /// [`Ctrnn::step`] of two networks at once, with the same bits: their sigmoids share vector
+    /// registers and their independent chains of arithmetic overlap in the processor.
+    #[inline(always)]
+    pub fn step_both(nets: [&mut Ctrnn; 2], inputs: [[f64; 2]; 2]) -> [CtrnnOutput; 2] {
+        let (m0, m1) = (nets[0].minus_potentials(), nets[1].minus_potentials());
+        let mut minus = [0.0; 2 * NEURONS];
+        minus[..NEURONS].copy_from_slice(&m0);
+        minus[NEURONS..].copy_from_slice(&m1);
+        let e = exp_each(minus);
+        let (e0, e1) = e.split_at(NEURONS);
+        [
+            nets[0].integrate(inputs[0][0], inputs[0][1], e0.try_into().unwrap()),
+            nets[1].integrate(inputs[1][0], inputs[1][1], e1.try_into().unwrap()),
+        ]
+    }
+
+    /// -(y_j + theta_j): sigma(y_j + theta_j) = 1 / (1 + e^(-(y_j + theta_j))).
+    #[inline(always)]
+    fn minus_potentials(&self) -> [f64; NEURONS] {
+        std::array::from_fn(|j| -(self.y[j] + self.params.bias[j]))
+    }
+
+    /// One Euler step (MODEL 4.1) given e^(-(y_j + theta_j)) for every neuron.
+    #[inline(always)]
+    fn integrate(&mut self, fs: f64, si: f64, e: [f64; NEURONS]) -> CtrnnOutput {
         let p = &self.params;
         let input = [p.gain * fs, p.gain * si, 0.0, 0.0, 0.0, 0.0];
         let mut drive = [0.0; NEURONS];
@@ -68,11 +97,6 @@ impl Ctrnn {
         }
         // row j of the weights is contiguous, so each presynaptic neuron's contribution to all
         // six sums is one vector operation; every sum still adds in the order j = 0..5
-        let mut minus = [0.0; NEURONS];
-        for j in 0..NEURONS {
-            minus[j] = -(self.y[j] + p.bias[j]);
-        }
-        let e = exp_each(minus);
         for j in 0..NEURONS {
             let firing = 1.0 / (1.0 + e[j]);
             for i in 0..NEURONS {
@@ -119,6 +143,40 @@ mod tests {
         assert_eq!(out.sc, sigmoid(y6 + 0.2) >= 0.5);
         net.reset();
         assert_eq!(net.y, [0.0; NEURONS]);
+    }
+
+    #[test]
+    fn two_networks_stepped_together_give_the_bits_of_separate_steps() {
+        let params = |k: f64| {
+            let mut p = CtrnnParams {
+                tau: [1.0 + k, 2.0, 0.5, 3.0 * k, 1.5, 4.0],
+                bias: [0.3 * k, -1.0, 2.0, -0.7, 0.1, -k],
+                gain: 1.0 + k,
+                ..Default::default()
+            };
+            for (j, row) in p.weights.iter_mut().enumerate() {
+                for (i, w) in row.iter_mut().enumerate() {
+                    *w = ((j * 7 + i * 3) as f64 * k).sin() * 5.0;
+                }
+            }
+            p
+        };
+        let (mut a, mut b) = (Ctrnn::new(params(0.7), 0.1), Ctrnn::new(params(1.3), 0.1));
+        let (mut a2, mut b2) = (a, b);
+        for t in 0..200 {
+            let inputs = [
+                [(t % 3) as f64 * 0.5, (t % 2) as f64],
+                [1.0, ((t / 5) % 2) as f64],
+            ];
+            let together = Ctrnn::step_both([&mut a2, &mut b2], inputs);
+            let apart = [
+                a.step(inputs[0][0], inputs[0][1]),
+                b.step(inputs[1][0], inputs[1][1]),
+            ];
+            assert_eq!(together, apart);
+            assert_eq!(a.y.map(f64::to_bits), a2.y.map(f64::to_bits));
+            assert_eq!(b.y.map(f64::to_bits), b2.y.map(f64::to_bits));
+        }
     }
 
     #[test]

@@ -45,6 +45,23 @@ pub trait Controller {
         }
     }
 
+    /// [`Controller::act_clamped`] of the two robots' controllers, which may compute both at
+    /// once; the result must be what two separate calls give.
+    fn act_both(
+        controllers: &mut [Self; 2],
+        readings: &[Readings; 2],
+        clamp: Option<bool>,
+    ) -> [Action; 2]
+    where
+        Self: Sized,
+    {
+        let [a, b] = controllers;
+        [
+            a.act_clamped(&readings[0], clamp),
+            b.act_clamped(&readings[1], clamp),
+        ]
+    }
+
     /// Internal state worth recording: MC's cell potentials for the evolved network.
     fn neurons(&self) -> [f64; 6] {
         [0.0; 6]

@@ -1,7 +1,7 @@
 //! The evolved controller: MC (categorisation and sound) feeding Sc to MM (the wheels).
 
 use crate::config::Config;
-use crate::controller::ctrnn::Ctrnn;
+use crate::controller::ctrnn::{Ctrnn, CtrnnOutput};
 use crate::controller::genotype::{decode, Genotype};
 use crate::controller::reactive::{Reactive, INPUTS};
 use crate::controller::{Action, Controller};
@@ -25,6 +25,29 @@ impl Network {
     }
 }
 
+impl Network {
+    /// MM's wheels from the readings and MC's outputs.
+    #[inline(always)]
+    fn drive(&self, r: &Readings, out: CtrnnOutput, clamp: Option<bool>) -> Action {
+        let (inputs, sc) = mm_inputs(r, out, clamp);
+        Action {
+            wheels: self.mm.wheels(&inputs, self.max_speed),
+            speaker: out.speaker,
+            sc,
+        }
+    }
+}
+
+/// MM's inputs: the five IR and two light readings, then Sc (clamped when asked).
+#[inline(always)]
+fn mm_inputs(r: &Readings, out: CtrnnOutput, clamp: Option<bool>) -> ([f64; INPUTS], bool) {
+    let sc = clamp.unwrap_or(out.sc);
+    let mut inputs = [0.0; INPUTS];
+    inputs[..7].copy_from_slice(&r[IR1..=AL1 + 1]);
+    inputs[7] = if sc { 1.0 } else { 0.0 };
+    (inputs, sc)
+}
+
 impl Controller for Network {
     fn reset(&mut self) {
         self.mc.reset();
@@ -38,15 +61,30 @@ impl Controller for Network {
     /// MC still runs; MM receives the clamped Sc.
     fn act_clamped(&mut self, r: &Readings, clamp: Option<bool>) -> Action {
         let out = self.mc.step(r[FS], r[SI]);
-        let sc = clamp.unwrap_or(out.sc);
-        let mut inputs = [0.0; INPUTS];
-        inputs[..7].copy_from_slice(&r[IR1..=AL1 + 1]);
-        inputs[7] = if sc { 1.0 } else { 0.0 };
-        Action {
-            wheels: self.mm.wheels(&inputs, self.max_speed),
-            speaker: out.speaker,
-            sc,
-        }
+        self.drive(r, out, clamp)
+    }
+
+    fn act_both(nets: &mut [Self; 2], r: &[Readings; 2], clamp: Option<bool>) -> [Action; 2] {
+        let [a, b] = nets;
+        let out = Ctrnn::step_both(
+            [&mut a.mc, &mut b.mc],
+            [[r[0][FS], r[0][SI]], [r[1][FS], r[1][SI]]],
+        );
+        let (inputs_a, sc_a) = mm_inputs(&r[0], out[0], clamp);
+        let (inputs_b, sc_b) = mm_inputs(&r[1], out[1], clamp);
+        let wheels = Reactive::wheels_both([&a.mm, &b.mm], [&inputs_a, &inputs_b], a.max_speed);
+        [
+            Action {
+                wheels: wheels[0],
+                speaker: out[0].speaker,
+                sc: sc_a,
+            },
+            Action {
+                wheels: wheels[1],
+                speaker: out[1].speaker,
+                sc: sc_b,
+            },
+        ]
     }
 
     fn neurons(&self) -> [f64; 6] {

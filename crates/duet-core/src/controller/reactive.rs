@@ -54,23 +54,56 @@ impl Reactive {
 
     #[inline(always)]
     pub fn wheels(&self, inputs: &[f64; INPUTS], max_speed: f64) -> [f64; 2] {
-        let p = &self.params;
         let mut y = self.base;
-        for (w, &input) in p.weights.iter().zip(inputs) {
-            if input != 0.0 {
-                let firing = if input == 1.0 {
-                    self.firing_at_one
-                } else {
-                    sigmoid(p.gain * input + p.bias)
-                };
-                let change = firing - self.firing_at_zero;
-                y[0] += w[0] * change;
-                y[1] += w[1] * change;
-            }
+        for (k, &input) in inputs.iter().enumerate() {
+            self.add_input(&mut y, k, input);
         }
         let e = exp_each([-y[0], -y[1]]);
-        e.map(|e| 2.0 * max_speed * (1.0 / (1.0 + e)) - max_speed)
+        e.map(|e| speed(e, max_speed))
     }
+
+    /// [`Reactive::wheels`] of two networks at once, with the same bits: interleaved, their
+    /// independent chains of arithmetic overlap in the processor.
+    #[inline(always)]
+    pub fn wheels_both(
+        nets: [&Reactive; 2],
+        inputs: [&[f64; INPUTS]; 2],
+        max_speed: f64,
+    ) -> [[f64; 2]; 2] {
+        let mut y = [nets[0].base, nets[1].base];
+        for k in 0..INPUTS {
+            nets[0].add_input(&mut y[0], k, inputs[0][k]);
+            nets[1].add_input(&mut y[1], k, inputs[1][k]);
+        }
+        let e = exp_each([-y[0][0], -y[0][1], -y[1][0], -y[1][1]]);
+        [
+            [speed(e[0], max_speed), speed(e[1], max_speed)],
+            [speed(e[2], max_speed), speed(e[3], max_speed)],
+        ]
+    }
+
+    /// Input k's share of the motor potentials, beyond what `base` holds for it at 0.
+    #[inline(always)]
+    fn add_input(&self, y: &mut [f64; 2], k: usize, input: f64) {
+        if input != 0.0 {
+            let p = &self.params;
+            let firing = if input == 1.0 {
+                self.firing_at_one
+            } else {
+                sigmoid(p.gain * input + p.bias)
+            };
+            let change = firing - self.firing_at_zero;
+            let w = p.weights[k];
+            y[0] += w[0] * change;
+            y[1] += w[1] * change;
+        }
+    }
+}
+
+/// Wheel speed from e^(-y): sigma(y) mapped onto [-max, max] (MODEL 4.2).
+#[inline(always)]
+fn speed(e: f64, max_speed: f64) -> f64 {
+    2.0 * max_speed * (1.0 / (1.0 + e)) - max_speed
 }
 
 #[cfg(test)]
@@ -120,6 +153,38 @@ mod tests {
         let direct = y.map(|v| 13.0 * sigmoid(v) - 6.5);
         let cached = Reactive::new(p).wheels(&inputs, 6.5);
         assert!((direct[0] - cached[0]).abs() < 1e-12 && (direct[1] - cached[1]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn two_networks_driven_together_give_the_bits_of_separate_calls() {
+        let params = |k: f64| {
+            let mut p = ReactiveParams {
+                bias: -0.4 * k,
+                gain: 2.0 + k,
+                ..Default::default()
+            };
+            for (j, w) in p.weights.iter_mut().enumerate() {
+                *w = [(j as f64 * k).cos() * 4.0, (j as f64 + k).sin() * 3.0];
+            }
+            p
+        };
+        let (a, b) = (Reactive::new(params(0.5)), Reactive::new(params(1.7)));
+        for t in 0..100 {
+            let input = |s: usize| {
+                std::array::from_fn(|j| match (t + j * s) % 4 {
+                    0 => 0.0,
+                    1 => 1.0,
+                    _ => ((t * 13 + j * s) % 97) as f64 / 97.0,
+                })
+            };
+            let (ia, ib): ([f64; INPUTS], [f64; INPUTS]) = (input(1), input(3));
+            let together = Reactive::wheels_both([&a, &b], [&ia, &ib], 6.5);
+            let apart = [a.wheels(&ia, 6.5), b.wheels(&ib, 6.5)];
+            assert_eq!(
+                together.map(|w| w.map(f64::to_bits)),
+                apart.map(|w| w.map(f64::to_bits))
+            );
+        }
     }
 
     #[test]

@@ -130,8 +130,7 @@ pub fn evaluate_group_with<C: Controller>(
                     readings[i][SI] = 0.0;
                 }
             }
-            let mut actions =
-                [0, 1].map(|i| controllers[i].act_clamped(&readings[i], intervention.clamp_sc));
+            let mut actions = C::act_both(controllers, &readings, intervention.clamp_sc);
             for i in 0..2 {
                 actions[i].speaker &= !intervention.mute[sides[i]];
             }
