@@ -91,25 +91,85 @@ impl Ctrnn {
     fn integrate(&mut self, fs: f64, si: f64, e: [f64; NEURONS]) -> CtrnnOutput {
         let p = &self.params;
         let input = [p.gain * fs, p.gain * si, 0.0, 0.0, 0.0, 0.0];
-        let mut drive = [0.0; NEURONS];
-        for i in 0..NEURONS {
-            drive[i] = input[i] - self.y[i];
-        }
-        // row j of the weights is contiguous, so each presynaptic neuron's contribution to all
-        // six sums is one vector operation; every sum still adds in the order j = 0..5
-        for j in 0..NEURONS {
-            let firing = 1.0 / (1.0 + e[j]);
-            for i in 0..NEURONS {
-                drive[i] += p.weights[j][i] * firing;
-            }
-        }
-        for i in 0..NEURONS {
-            self.y[i] += self.rate[i] * drive[i];
-        }
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of every x86-64 processor
+        unsafe {
+            sse2::euler(&mut self.y, &input, &e, &p.weights, &self.rate)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        euler(&mut self.y, &input, &e, &p.weights, &self.rate);
         // sigma(x) >= 0.5 exactly when x >= 0
         CtrnnOutput {
             speaker: self.y[4] + p.bias[4] >= 0.0,
             sc: self.y[5] + p.bias[5] >= 0.0,
+        }
+    }
+}
+
+/// y_i += (dt / tau_i) (I_i - y_i + sum_j w_ji sigma_j), each sum added in the order j = 0..5.
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+#[inline(always)]
+fn euler(
+    y: &mut [f64; NEURONS],
+    input: &[f64; NEURONS],
+    e: &[f64; NEURONS],
+    weights: &[[f64; NEURONS]; NEURONS],
+    rate: &[f64; NEURONS],
+) {
+    let mut drive = [0.0; NEURONS];
+    for i in 0..NEURONS {
+        drive[i] = input[i] - y[i];
+    }
+    for (row, e) in weights.iter().zip(e) {
+        let firing = 1.0 / (1.0 + e);
+        for i in 0..NEURONS {
+            drive[i] += row[i] * firing;
+        }
+    }
+    for i in 0..NEURONS {
+        y[i] += rate[i] * drive[i];
+    }
+}
+
+/// [`euler`] two neurons to a register: the same operations in the same order, so the same
+/// bits; written out because the compiler keeps much of it scalar.
+#[cfg(target_arch = "x86_64")]
+mod sse2 {
+    use super::NEURONS;
+    use std::arch::x86_64::*;
+
+    #[inline(always)]
+    unsafe fn pair(a: &[f64; NEURONS], k: usize) -> __m128d {
+        _mm_loadu_pd(a.as_ptr().add(2 * k))
+    }
+
+    /// # Safety
+    /// Needs SSE2 only.
+    #[inline(always)]
+    pub unsafe fn euler(
+        y: &mut [f64; NEURONS],
+        input: &[f64; NEURONS],
+        e: &[f64; NEURONS],
+        weights: &[[f64; NEURONS]; NEURONS],
+        rate: &[f64; NEURONS],
+    ) {
+        let one = _mm_set1_pd(1.0);
+        let mut drive = [0, 1, 2].map(|k| _mm_sub_pd(pair(input, k), pair(y, k)));
+        for k in 0..NEURONS / 2 {
+            let firing = _mm_div_pd(one, _mm_add_pd(one, pair(e, k)));
+            let both = [
+                _mm_unpacklo_pd(firing, firing),
+                _mm_unpackhi_pd(firing, firing),
+            ];
+            for (j, f) in [2 * k, 2 * k + 1].into_iter().zip(both) {
+                for (v, d) in drive.iter_mut().enumerate() {
+                    *d = _mm_add_pd(*d, _mm_mul_pd(pair(&weights[j], v), f));
+                }
+            }
+        }
+        for (k, d) in drive.into_iter().enumerate() {
+            let next = _mm_add_pd(pair(y, k), _mm_mul_pd(pair(rate, k), d));
+            _mm_storeu_pd(y.as_mut_ptr().add(2 * k), next);
         }
     }
 }
@@ -176,6 +236,30 @@ mod tests {
             assert_eq!(together, apart);
             assert_eq!(a.y.map(f64::to_bits), a2.y.map(f64::to_bits));
             assert_eq!(b.y.map(f64::to_bits), b2.y.map(f64::to_bits));
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_vector_euler_step_gives_the_bits_of_the_scalar_one() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut draw = move |scale: f64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * scale
+        };
+        for _ in 0..2000 {
+            let y0: [f64; NEURONS] = std::array::from_fn(|_| draw(20.0));
+            let input = [draw(10.0), draw(10.0), 0.0, 0.0, 0.0, 0.0];
+            let e: [f64; NEURONS] = std::array::from_fn(|_| draw(8.0).exp());
+            let weights = std::array::from_fn(|_| std::array::from_fn(|_| draw(10.0)));
+            let rate: [f64; NEURONS] = std::array::from_fn(|_| draw(1.0).abs());
+            let (mut a, mut b) = (y0, y0);
+            euler(&mut a, &input, &e, &weights, &rate);
+            // SAFETY: SSE2 is part of every x86-64 processor
+            unsafe { sse2::euler(&mut b, &input, &e, &weights, &rate) };
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
         }
     }
 

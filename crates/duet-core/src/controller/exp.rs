@@ -275,39 +275,25 @@ pub fn exp(x: f64) -> f64 {
         // far outside what a sigmoid can tell apart from 0 or 1 (and NaN)
         return x.exp();
     }
-    // round to nearest by the 1.5 * 2^52 trick: baseline x86-64 has no rounding instruction
-    const ROUND: f64 = 6_755_399_441_055_744.0;
-    let shifted = x * INV_STEP + ROUND;
-    let kf = shifted - ROUND;
-    // k sits in the low mantissa bits of `shifted`: cheaper than the saturating `kf as i64`
-    let k = shifted.to_bits() as i64 - ROUND.to_bits() as i64;
-    let r = (x - kf * STEP_HI) - kf * STEP_LO;
-    let q = r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0))));
-    let t = f64::from_bits(TWO_POW[(k & 255) as usize]);
-    let scaled = t + t * q;
-    f64::from_bits((scaled.to_bits() as i64 + ((k >> 8) << 52)) as u64)
+    exp_lane(x)
 }
 
-/// [`exp`] of each element, with the same bits, written lane by lane so that the compiler
-/// can evaluate several at once in vector registers.
+/// [`exp`] of each element, with the same bits, written lane by lane so that several are
+/// evaluated at once in vector registers.
 #[inline]
 pub fn exp_each<const N: usize>(x: [f64; N]) -> [f64; N] {
-    const ROUND: f64 = 6_755_399_441_055_744.0;
     let mut out = [0.0; N];
-    for i in 0..N {
-        let shifted = x[i] * INV_STEP + ROUND;
-        let kf = shifted - ROUND;
-        let k = shifted.to_bits().wrapping_sub(ROUND.to_bits());
-        let r = (x[i] - kf * STEP_HI) - kf * STEP_LO;
-        let q = r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0))));
-        let t = f64::from_bits(TWO_POW[(k & 255) as usize]);
-        let scaled = t + t * q;
-        // (k >> 8) << 52 for the signed k, without a 64-bit arithmetic shift
-        out[i] = f64::from_bits(
-            scaled
-                .to_bits()
-                .wrapping_add((k << 44) & 0xfff0_0000_0000_0000),
-        );
+    let mut i = 0;
+    #[cfg(target_arch = "x86_64")]
+    while i + 2 <= N {
+        // SAFETY: SSE2 is part of every x86-64 processor, and `i + 2 <= N` keeps both lanes in
+        // the arrays
+        unsafe { sse2::exp_pair(x.as_ptr().add(i), out.as_mut_ptr().add(i)) };
+        i += 2;
+    }
+    while i < N {
+        out[i] = exp_lane(x[i]);
+        i += 1;
     }
     // lanes out of the table's range (rare) are redone afterwards, so the common path has no
     // branch; the arithmetic above is harmless for any input
@@ -319,6 +305,65 @@ pub fn exp_each<const N: usize>(x: [f64; N]) -> [f64; N] {
         }
     }
     out
+}
+
+/// Rounds to nearest by the 1.5 * 2^52 trick: baseline x86-64 has no rounding instruction.
+const ROUND: f64 = 6_755_399_441_055_744.0;
+
+/// [`exp`] for |x| <= 700 without the range test.
+#[inline(always)]
+fn exp_lane(x: f64) -> f64 {
+    let shifted = x * INV_STEP + ROUND;
+    let kf = shifted - ROUND;
+    let k = shifted.to_bits().wrapping_sub(ROUND.to_bits());
+    let r = (x - kf * STEP_HI) - kf * STEP_LO;
+    let q = r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0))));
+    let t = f64::from_bits(TWO_POW[(k & 255) as usize]);
+    let scaled = t + t * q;
+    // (k >> 8) << 52 for the signed k, without a 64-bit arithmetic shift
+    f64::from_bits(
+        scaled
+            .to_bits()
+            .wrapping_add((k << 44) & 0xfff0_0000_0000_0000),
+    )
+}
+
+/// [`exp_lane`] on two lanes at once: the same IEEE operations in the same order, so the same
+/// bits; written out because the compiler leaves the table look-up's lanes scalar.
+#[cfg(target_arch = "x86_64")]
+mod sse2 {
+    use super::{INV_STEP, ROUND, STEP_HI, STEP_LO, TWO_POW};
+    use std::arch::x86_64::*;
+
+    /// # Safety
+    /// `x` must be readable and `out` writable for two f64.
+    #[inline(always)]
+    pub unsafe fn exp_pair(x: *const f64, out: *mut f64) {
+        let v = |c: f64| _mm_set1_pd(c);
+        let x = _mm_loadu_pd(x);
+        let round = v(ROUND);
+        let shifted = _mm_add_pd(_mm_mul_pd(x, v(INV_STEP)), round);
+        let kf = _mm_sub_pd(shifted, round);
+        let k = _mm_sub_epi64(_mm_castpd_si128(shifted), _mm_castpd_si128(round));
+        let r = _mm_sub_pd(
+            _mm_sub_pd(x, _mm_mul_pd(kf, v(STEP_HI))),
+            _mm_mul_pd(kf, v(STEP_LO)),
+        );
+        let q = _mm_mul_pd(r, v(1.0 / 24.0));
+        let q = _mm_mul_pd(r, _mm_add_pd(v(1.0 / 6.0), q));
+        let q = _mm_mul_pd(r, _mm_add_pd(v(0.5), q));
+        let q = _mm_mul_pd(r, _mm_add_pd(v(1.0), q));
+        let low = _mm_cvtsi128_si64(k) as usize & 255;
+        let high = _mm_cvtsi128_si64(_mm_unpackhi_epi64(k, k)) as usize & 255;
+        let t = _mm_castsi128_pd(_mm_set_epi64x(TWO_POW[high] as i64, TWO_POW[low] as i64));
+        let scaled = _mm_add_pd(t, _mm_mul_pd(t, q));
+        let exponent = _mm_and_si128(
+            _mm_slli_epi64(k, 44),
+            _mm_set1_epi64x(0xfff0_0000_0000_0000u64 as i64),
+        );
+        let bits = _mm_add_epi64(_mm_castpd_si128(scaled), exponent);
+        _mm_storeu_pd(out, _mm_castsi128_pd(bits));
+    }
 }
 
 #[cfg(test)]
