@@ -40,7 +40,7 @@ fn main() {
     }
     let secs = start.elapsed().as_secs_f64();
     println!(
-        "{:.3} s/generation, {:.2e} robot-cycles/s on {threads} thread(s)",
+        "{:.4} s/generation, {:.3e} robot-cycles/s on {threads} thread(s)",
         secs / gens as f64,
         2.0 * cycles as f64 / secs
     );
