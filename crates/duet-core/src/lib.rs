@@ -25,6 +25,7 @@ pub mod error;
 pub mod evolution;
 pub mod ga;
 pub mod geometry;
+mod lanes;
 pub mod rng;
 pub mod sim;
 pub mod task;

@@ -4,6 +4,8 @@
 // the constants are written to the last digit of their source on purpose
 #![allow(clippy::excessive_precision)]
 
+use crate::lanes::Lane;
+
 const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 /// pi/2 in two parts: the first has 33 significant bits, so n * PIO2_HI is exact for small n.
 const PIO2_HI: f64 = 1.57079632673412561417e+00;
@@ -26,24 +28,53 @@ const C5: f64 = 2.08757232129817482790e-09;
 const C6: f64 = -1.13596475577881948265e-11;
 
 /// sin(x + y) for |x + y| <= pi/4, y a tiny tail of x.
-#[inline]
-fn kernel_sin(x: f64, y: f64) -> f64 {
+#[inline(always)]
+fn kernel_sin<T: Lane>(x: T, y: T) -> T {
+    let k = T::splat;
     let z = x * x;
     let w = z * z;
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let r = k(S2) + z * (k(S3) + z * k(S4)) + z * w * (k(S5) + z * k(S6));
     let v = z * x;
-    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+    x - ((z * (k(0.5) * y - v * r) - y) - v * k(S1))
 }
 
 /// cos(x + y) for |x + y| <= pi/4, y a tiny tail of x.
-#[inline]
-fn kernel_cos(x: f64, y: f64) -> f64 {
+#[inline(always)]
+fn kernel_cos<T: Lane>(x: T, y: T) -> T {
+    let k = T::splat;
     let z = x * x;
     let w = z * z;
-    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    w + (((1.0 - w) - hz) + (z * r - x * y))
+    let r = z * (k(C1) + z * (k(C2) + z * k(C3))) + w * w * (k(C4) + z * (k(C5) + z * k(C6)));
+    let hz = k(0.5) * z;
+    let w = k(1.0) - hz;
+    w + (((k(1.0) - w) - hz) + (z * r - x * y))
+}
+
+/// Rounds to nearest by the 1.5 * 2^52 trick, the integer read from the mantissa.
+const ROUND: f64 = 6_755_399_441_055_744.0;
+
+/// x = n pi/2 + (hi + lo): returns (x 2/pi + ROUND, whose low bits hold n; hi; lo).
+#[inline(always)]
+fn reduce<T: Lane>(x: T) -> (T, T, T) {
+    let k = T::splat;
+    let shifted = x * k(INV_PIO2) + k(ROUND);
+    let nf = shifted - k(ROUND);
+    let r = x - nf * k(PIO2_HI);
+    let w = nf * k(PIO2_LO);
+    let hi = r - w;
+    let lo = (r - hi) - w;
+    (shifted, hi, lo)
+}
+
+/// (sin, cos) of x from the kernels' values at its reduced angle and its quadrant.
+#[inline(always)]
+fn by_quadrant(shifted: f64, s: f64, c: f64) -> (f64, f64) {
+    match shifted.to_bits().wrapping_sub(ROUND.to_bits()) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
 }
 
 /// (sin x, cos x), within about an ulp of the correctly rounded values.
@@ -52,32 +83,50 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if !(x.abs() <= FAST_LIMIT) {
         return x.sin_cos();
     }
-    // round to nearest by the 1.5 * 2^52 trick, n read from the mantissa
-    const ROUND: f64 = 6_755_399_441_055_744.0;
-    let shifted = x * INV_PIO2 + ROUND;
-    let nf = shifted - ROUND;
-    let n = shifted.to_bits().wrapping_sub(ROUND.to_bits());
-    let r = x - nf * PIO2_HI;
-    let w = nf * PIO2_LO;
-    let hi = r - w;
-    let lo = (r - hi) - w;
-    let (s, c) = (kernel_sin(hi, lo), kernel_cos(hi, lo));
-    match n & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
+    let (shifted, hi, lo) = reduce(x);
+    by_quadrant(shifted, kernel_sin(hi, lo), kernel_cos(hi, lo))
+}
+
+/// [`sin_cos`] of two angles, with the same bits: on x86-64 both share vector registers.
+#[inline]
+pub fn sin_cos_pair(x: [f64; 2]) -> [(f64, f64); 2] {
+    #[cfg(target_arch = "x86_64")]
+    if x[0].abs() <= FAST_LIMIT && x[1].abs() <= FAST_LIMIT {
+        use crate::lanes::F64x2;
+        let (shifted, hi, lo) = reduce(F64x2::new(x));
+        let (shifted, s, c) = (
+            shifted.lanes(),
+            kernel_sin(hi, lo).lanes(),
+            kernel_cos(hi, lo).lanes(),
+        );
+        return [0, 1].map(|i| by_quadrant(shifted[i], s[i], c[i]));
     }
+    x.map(sin_cos)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::sin_cos;
+    use super::{sin_cos, sin_cos_pair};
 
     fn ulps(a: f64, b: f64) -> f64 {
         // in units of the larger operand's last place, floored at that of 2^-60
         let scale = a.abs().max(b.abs()).max(f64::powi(2.0, -60));
         (a - b).abs() / (scale * f64::EPSILON)
+    }
+
+    #[test]
+    fn the_pair_gives_the_bits_of_two_single_calls() {
+        let bits = |(s, c): (f64, f64)| (s.to_bits(), c.to_bits());
+        for i in -400_000..=400_000 {
+            let x = [i as f64 * 1.6e-5 + 0.000_000_123_4, -(i as f64) * 7.9e-6];
+            let pair = sin_cos_pair(x);
+            for k in 0..2 {
+                assert_eq!(bits(pair[k]), bits(sin_cos(x[k])), "{}", x[k]);
+            }
+        }
+        let wide = sin_cos_pair([100.0, 0.5]);
+        assert_eq!(bits(wide[0]), bits(100f64.sin_cos()));
+        assert_eq!(bits(wide[1]), bits(sin_cos(0.5)));
     }
 
     #[test]

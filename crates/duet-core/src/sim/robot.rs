@@ -37,6 +37,22 @@ impl Pose {
             self.dir = Vec2::from_angle(self.heading);
         }
     }
+
+    /// [`Pose::turn`] of two poses, with the same bits; both sines and cosines at once.
+    #[inline]
+    pub fn turn_both(poses: &mut [Pose; 2], deltas: [f64; 2]) {
+        if deltas[0] == 0.0 || deltas[1] == 0.0 {
+            poses[0].turn(deltas[0]);
+            poses[1].turn(deltas[1]);
+            return;
+        }
+        let headings = [0, 1].map(|i| wrap_near(poses[i].heading + deltas[i]));
+        let sin_cos = crate::trig::sin_cos_pair(headings);
+        for i in 0..2 {
+            poses[i].heading = headings[i];
+            poses[i].dir = Vec2::new(sin_cos[i].1, sin_cos[i].0);
+        }
+    }
 }
 
 /// One forward-Euler step of a differential drive: the displacement of the centre and the

@@ -238,11 +238,12 @@ impl World {
                 self.set_door_angle(angle);
             }
         }
-        for (i, (d, dh)) in [(d0, h0), (d1, h1)].into_iter().enumerate() {
+        for (i, d) in [d0, d1].into_iter().enumerate() {
             let target = self.poses[i].position + d;
             self.poses[i].position = self.reachable(i, target);
-            self.poses[i].turn(dh);
         }
+        // where a robot can go does not depend on either heading, so both turn afterwards
+        Pose::turn_both(&mut self.poses, [h0, h1]);
         self.speakers = speakers;
     }
 }
