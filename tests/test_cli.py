@@ -36,3 +36,22 @@ def test_malformed_toml_is_reported(duet, tmp_path):
     bad.write_text("[noise\nmotor = 0.2\n")
     proc = duet("scripted", "--config", bad)
     assert proc.returncode != 0 and "malformed TOML" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_bench_json_reports_every_key_consistently(duet):
+    proc = duet("bench", "--json", "--generations", 1, "--threads", 2, check=True)
+    r = json.loads(proc.stdout)
+    for key in ("robot_cycles_per_second_1_thread", "robot_cycles_per_second_all_threads", "threads",
+                "seconds_per_generation", "peak_rss_mb", "projected_full_experiment_seconds"):
+        assert key in r, key
+    assert r["threads"] == 2
+    assert r["robot_cycles_per_second_1_thread"] > 0 and r["robot_cycles_per_second_all_threads"] > 0
+    assert r["projected_full_experiment_seconds"] == r["seconds_per_generation"] * 10 * 4800
+    # the fixed population's trials last long, as in most of a real run: the bench measures them
+    assert 500 < r["mean_cycles_per_trial"] <= 900
+    assert 0 < r["peak_rss_mb"] < 10_000
+
+
+def test_bench_rejects_a_bad_thread_count(duet):
+    proc = duet("bench", "--threads", -1)
+    assert proc.returncode != 0 and "threads" in proc.stderr and "Traceback" not in proc.stderr

@@ -4,7 +4,7 @@
 // the constants are written to the last digit of their source on purpose
 #![allow(clippy::excessive_precision)]
 
-use crate::lanes::Lane;
+use crate::lanes::{F64x2, Lane};
 
 const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 /// pi/2 in two parts: the first has 33 significant bits, so n * PIO2_HI is exact for small n.
@@ -87,12 +87,10 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     by_quadrant(shifted, kernel_sin(hi, lo), kernel_cos(hi, lo))
 }
 
-/// [`sin_cos`] of two angles, with the same bits: on x86-64 both share vector registers.
+/// [`sin_cos`] of two angles, with the same bits, both in one pair of lanes.
 #[inline]
 pub fn sin_cos_pair(x: [f64; 2]) -> [(f64, f64); 2] {
-    #[cfg(target_arch = "x86_64")]
     if x[0].abs() <= FAST_LIMIT && x[1].abs() <= FAST_LIMIT {
-        use crate::lanes::F64x2;
         let (shifted, hi, lo) = reduce(F64x2::new(x));
         let (shifted, s, c) = (
             shifted.lanes(),
