@@ -39,8 +39,9 @@ def test_malformed_toml_is_reported(duet, tmp_path):
 
 
 def test_bench_json_reports_every_key_consistently(duet):
-    proc = duet("bench", "--json", "--generations", 1, "--threads", 2, check=True)
+    proc = duet("bench", "--json", "--generations", 1, "--repeats", 2, "--threads", 2, check=True)
     r = json.loads(proc.stdout)
+    assert r["repeats"] == 2
     for key in ("robot_cycles_per_second_1_thread", "robot_cycles_per_second_all_threads", "threads",
                 "seconds_per_generation", "peak_rss_mb", "projected_full_experiment_seconds"):
         assert key in r, key
@@ -53,5 +54,6 @@ def test_bench_json_reports_every_key_consistently(duet):
 
 
 def test_bench_rejects_a_bad_thread_count(duet):
-    proc = duet("bench", "--threads", -1)
-    assert proc.returncode != 0 and "threads" in proc.stderr and "Traceback" not in proc.stderr
+    for args, name in [(("--threads", -1), "threads"), (("--repeats", 0), "repeats")]:
+        proc = duet("bench", *args)
+        assert proc.returncode != 0 and name in proc.stderr and "Traceback" not in proc.stderr

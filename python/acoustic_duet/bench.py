@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -50,13 +51,20 @@ def evolve_peak_rss_mb(generations: int = 3) -> float:
     return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
 
 
-def run_bench(threads: int = 0, generations: int = 3) -> dict:
+def run_bench(threads: int = 0, generations: int = 3, repeats: int = 3) -> dict:
+    """Each speed is the median of ``repeats`` measurements, 1-thread and all-thread runs
+    alternating, so that a burst of load from another job on the machine moves neither much."""
     config = Config.preset("paper")
     population = bench_population()
     all_threads = threads or os.cpu_count() or 1
     _timed(population, config, 1, all_threads)  # warm up
-    t1, c1 = _timed(population, config, generations, 1)
-    tn, cn = _timed(population, config, generations, all_threads)
+    one, many = [], []
+    for _ in range(repeats):
+        one.append(_timed(population, config, generations, 1))
+        many.append(_timed(population, config, generations, all_threads))
+    # every measurement simulates the same generations, so the cycles are the same in each
+    t1, c1 = statistics.median(t for t, _ in one), one[0][1]
+    tn, cn = statistics.median(t for t, _ in many), many[0][1]
     seconds_per_generation = tn / generations
     return {
         "robot_cycles_per_second_1_thread": 2 * c1 / t1,
@@ -65,6 +73,7 @@ def run_bench(threads: int = 0, generations: int = 3) -> dict:
         "scaling": (2 * cn / tn) / (2 * c1 / t1),
         "seconds_per_generation": seconds_per_generation,
         "mean_cycles_per_trial": cn / (generations * len(population) * 8),
+        "repeats": repeats,
         "peak_rss_mb": evolve_peak_rss_mb(),
         "projected_full_experiment_seconds": seconds_per_generation * FULL_EXPERIMENT_GENERATIONS,
     }

@@ -426,12 +426,14 @@ def movie(directory, trace_file, run, which, sequence, seed, out, fps, speed) ->
               help="Threads for the parallel measurement (0 = every core).")
 @click.option("--generations", default=3, show_default=True, type=click.IntRange(min=1),
               help="Generations of the bench population evaluated per measurement.")
+@click.option("--repeats", default=3, show_default=True, type=click.IntRange(min=1),
+              help="Measurements of each kind; the median is reported (the machine may be shared).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def bench(threads, generations, as_json) -> None:
+def bench(threads, generations, repeats, as_json) -> None:
     """Measure simulation speed, scaling and memory; project the full 10 x 4800 experiment."""
     from .bench import run_bench
 
-    r = run_bench(threads, generations)
+    r = run_bench(threads, generations, repeats)
     if as_json:
         click.echo(json.dumps(r, indent=2))
         return
