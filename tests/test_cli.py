@@ -47,7 +47,11 @@ def test_bench_json_reports_every_key_consistently(duet):
         assert key in r, key
     assert r["threads"] == 2
     assert r["robot_cycles_per_second_1_thread"] > 0 and r["robot_cycles_per_second_all_threads"] > 0
-    assert r["projected_full_experiment_seconds"] == r["seconds_per_generation"] * 10 * 4800
+    assert r["robot_cycles_per_second_runs_side_by_side"] > 0
+    # the experiment's ten runs go side by side, one per thread: that is what is projected
+    projected = r["seconds_per_generation_runs_side_by_side"] * 10 * 4800
+    assert abs(r["projected_full_experiment_seconds"] - projected) <= 1e-9 * projected
+    assert abs(r["scaling"] - r["robot_cycles_per_second_all_threads"] / r["robot_cycles_per_second_1_thread"]) < 1e-9
     # the fixed population's trials last long, as in most of a real run: the bench measures them
     assert 500 < r["mean_cycles_per_trial"] <= 900
     assert 0 < r["peak_rss_mb"] < 10_000

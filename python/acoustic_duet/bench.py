@@ -15,6 +15,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from importlib import resources
 
@@ -43,6 +44,31 @@ def _timed(population: np.ndarray, config: Config, generations: int, threads: in
     return time.perf_counter() - start, cycles
 
 
+def _timed_side_by_side(population: np.ndarray, config: Config, generations: int, runs: int) -> tuple[float, int]:
+    """Wall seconds and total cycles of ``runs`` evolutions of ``generations`` generations each,
+    one thread apiece and all at once: how ``duet evolve`` uses the cores when there are at
+    least as many runs as cores (the step releases the GIL, so the threads truly overlap)."""
+    from . import _core
+
+    evos = [_core.Evolution(config.to_json(), 12345 + k, 1, 1000, population) for k in range(runs)]
+    cycles = [0] * runs
+    start_line = threading.Barrier(runs + 1)
+
+    def evolve(k: int) -> None:
+        start_line.wait()
+        for _ in range(generations):
+            cycles[k] += int(evos[k].step()["cycles"])
+
+    workers = [threading.Thread(target=evolve, args=(k,)) for k in range(runs)]
+    for w in workers:
+        w.start()
+    start_line.wait()
+    start = time.perf_counter()
+    for w in workers:
+        w.join()
+    return time.perf_counter() - start, sum(cycles)
+
+
 def evolve_peak_rss_mb(generations: int = 3) -> float:
     """Peak resident memory of a real ``duet evolve`` (paper preset), in MB."""
     with tempfile.TemporaryDirectory() as tmp:
@@ -52,28 +78,42 @@ def evolve_peak_rss_mb(generations: int = 3) -> float:
 
 
 def run_bench(threads: int = 0, generations: int = 3, repeats: int = 3) -> dict:
-    """Each speed is the median of ``repeats`` measurements, 1-thread and all-thread runs
-    alternating, so that a burst of load from another job on the machine moves neither much."""
+    """Speeds on 1 thread, on all threads within one run, and with one run per thread side by
+    side (as ``duet evolve`` runs the full experiment); each the median of ``repeats``
+    measurements taken in turn, so that a burst of load from another job moves none much.
+    The projection uses the side-by-side rate, which is how the experiment's ten runs go."""
     config = Config.preset("paper")
     population = bench_population()
     all_threads = threads or os.cpu_count() or 1
     _timed(population, config, 1, all_threads)  # warm up
-    one, many = [], []
+    one, many, apart = [], [], []
     for _ in range(repeats):
         one.append(_timed(population, config, generations, 1))
         many.append(_timed(population, config, generations, all_threads))
-    # every measurement simulates the same generations, so the cycles are the same in each
-    t1, c1 = statistics.median(t for t, _ in one), one[0][1]
-    tn, cn = statistics.median(t for t, _ in many), many[0][1]
-    seconds_per_generation = tn / generations
+        apart.append(_timed_side_by_side(population, config, generations, all_threads))
+
+    def rate(measurements: list[tuple[float, int]]) -> tuple[float, float]:
+        seconds = statistics.median(t for t, _ in measurements)
+        return seconds, 2 * measurements[0][1] / seconds
+
+    t1, rate_1 = rate(one)
+    tn, rate_n = rate(many)
+    ts, rate_s = rate(apart)
+    cycles = many[0][1]
+    # with one run per thread, each thread's generation takes ts / generations; together they
+    # complete `all_threads` generations in that time
+    experiment_seconds_per_generation = ts / (generations * all_threads)
     return {
-        "robot_cycles_per_second_1_thread": 2 * c1 / t1,
-        "robot_cycles_per_second_all_threads": 2 * cn / tn,
+        "robot_cycles_per_second_1_thread": rate_1,
+        "robot_cycles_per_second_all_threads": rate_n,
         "threads": all_threads,
-        "scaling": (2 * cn / tn) / (2 * c1 / t1),
-        "seconds_per_generation": seconds_per_generation,
-        "mean_cycles_per_trial": cn / (generations * len(population) * 8),
+        "scaling": rate_n / rate_1,
+        "robot_cycles_per_second_runs_side_by_side": rate_s,
+        "scaling_runs_side_by_side": rate_s / rate_1,
+        "seconds_per_generation": tn / generations,
+        "seconds_per_generation_runs_side_by_side": experiment_seconds_per_generation,
+        "mean_cycles_per_trial": cycles / (generations * len(population) * 8),
         "repeats": repeats,
         "peak_rss_mb": evolve_peak_rss_mb(),
-        "projected_full_experiment_seconds": seconds_per_generation * FULL_EXPERIMENT_GENERATIONS,
+        "projected_full_experiment_seconds": experiment_seconds_per_generation * FULL_EXPERIMENT_GENERATIONS,
     }

@@ -440,6 +440,8 @@ def bench(threads, generations, repeats, as_json) -> None:
     click.echo(f"robot-cycles/s, 1 thread:      {r['robot_cycles_per_second_1_thread']:,.0f}")
     click.echo(f"robot-cycles/s, {r['threads']} threads:     {r['robot_cycles_per_second_all_threads']:,.0f}"
                f"  (x{r['scaling']:.2f})")
+    click.echo(f"robot-cycles/s, {r['threads']} runs at once:  {r['robot_cycles_per_second_runs_side_by_side']:,.0f}"
+               f"  (x{r['scaling_runs_side_by_side']:.2f})")
     click.echo(f"seconds per generation:        {r['seconds_per_generation']:.4f}"
                f"  ({r['mean_cycles_per_trial']:.0f} cycles per trial)")
     click.echo(f"peak RSS of duet evolve:       {r['peak_rss_mb']:.1f} MB")

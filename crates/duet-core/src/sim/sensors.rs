@@ -77,7 +77,8 @@ impl Sensors {
         let near_west = arena.half_width + origin.x < reach;
         let near_north = arena.half_length - origin.y < reach;
         let near_south = arena.half_length + origin.y < reach;
-        let near_wall = near_east || near_west || near_north || near_south;
+        // `|` rather than `||`: four comparisons are cheaper than the branches between them
+        let near_wall = near_east | near_west | near_north | near_south;
         let axis = world.door_axis();
         let normal = axis.dir.perp();
         let half_thickness = world.door.half_thickness;
@@ -93,7 +94,7 @@ impl Sensors {
         let oc_sq = oc.norm_sq();
         let near_other = oc_sq < other_reach * other_reach;
         let circle_c = oc_sq - world.radius * world.radius;
-        if near_wall || near_door || near_other {
+        if near_wall | near_door | near_other {
             // obstacle by obstacle, each over all five rays: only the near ones are visited
             let dirs = self.ir_offsets.map(|offset| pose.dir().rotated(offset));
             let mut t = [reach; 5];
