@@ -32,7 +32,13 @@ pub struct Ctrnn {
     pub params: CtrnnParams,
     /// dt / tau_i, precomputed.
     rate: [f64; NEURONS],
-    pub y: [f64; NEURONS],
+    y: [f64; NEURONS],
+    /// sigma(y_j + theta_j) of the current potentials, worked out as soon as they change: the
+    /// next step needs only these, and the processor computes them while the rest of the
+    /// cycle (MM, motion, the next sensing) runs.
+    firing: [f64; NEURONS],
+    /// `firing` at y = 0.
+    firing_at_rest: [f64; NEURONS],
 }
 
 /// What MC outputs after a step.
@@ -44,40 +50,54 @@ pub struct CtrnnOutput {
 
 impl Ctrnn {
     pub fn new(params: CtrnnParams, dt: f64) -> Self {
-        Self {
+        let mut net = Self {
             params,
             rate: params.tau.map(|t| dt / t),
             y: [0.0; NEURONS],
-        }
+            firing: [0.0; NEURONS],
+            firing_at_rest: [0.0; NEURONS],
+        };
+        net.firing_at_rest = firing_from(exp_each(net.minus_potentials()));
+        net.firing = net.firing_at_rest;
+        net
+    }
+
+    /// The cell potentials y_1..y_6.
+    pub fn y(&self) -> [f64; NEURONS] {
+        self.y
     }
 
     /// Cell potentials back to 0 (at the start of an evaluation, paper §3).
     pub fn reset(&mut self) {
         self.y = [0.0; NEURONS];
+        self.firing = self.firing_at_rest;
     }
 
     /// One Euler step with floor reading `fs` and microphone reading `si`; outputs are read
     /// from the updated potentials.
     #[inline(always)]
     pub fn step(&mut self, fs: f64, si: f64) -> CtrnnOutput {
-        let e = exp_each(self.minus_potentials());
-        self.integrate(fs, si, e)
+        let out = self.integrate(fs, si);
+        self.firing = firing_from(exp_each(self.minus_potentials()));
+        out
     }
 
     /// [`Ctrnn::step`] of two networks at once, with the same bits: their sigmoids share vector
     /// registers and their independent chains of arithmetic overlap in the processor.
     #[inline(always)]
     pub fn step_both(nets: [&mut Ctrnn; 2], inputs: [[f64; 2]; 2]) -> [CtrnnOutput; 2] {
-        let (m0, m1) = (nets[0].minus_potentials(), nets[1].minus_potentials());
+        let [a, b] = nets;
+        let out = [
+            a.integrate(inputs[0][0], inputs[0][1]),
+            b.integrate(inputs[1][0], inputs[1][1]),
+        ];
         let mut minus = [0.0; 2 * NEURONS];
-        minus[..NEURONS].copy_from_slice(&m0);
-        minus[NEURONS..].copy_from_slice(&m1);
-        let e = exp_each(minus);
-        let (e0, e1) = e.split_at(NEURONS);
-        [
-            nets[0].integrate(inputs[0][0], inputs[0][1], e0.try_into().unwrap()),
-            nets[1].integrate(inputs[1][0], inputs[1][1], e1.try_into().unwrap()),
-        ]
+        minus[..NEURONS].copy_from_slice(&a.minus_potentials());
+        minus[NEURONS..].copy_from_slice(&b.minus_potentials());
+        let firing = firing_from(exp_each(minus));
+        a.firing.copy_from_slice(&firing[..NEURONS]);
+        b.firing.copy_from_slice(&firing[NEURONS..]);
+        out
     }
 
     /// -(y_j + theta_j): sigma(y_j + theta_j) = 1 / (1 + e^(-(y_j + theta_j))).
@@ -86,18 +106,18 @@ impl Ctrnn {
         std::array::from_fn(|j| -(self.y[j] + self.params.bias[j]))
     }
 
-    /// One Euler step (MODEL 4.1) given e^(-(y_j + theta_j)) for every neuron.
+    /// One Euler step (MODEL 4.1) from the firing of the current potentials.
     #[inline(always)]
-    fn integrate(&mut self, fs: f64, si: f64, e: [f64; NEURONS]) -> CtrnnOutput {
+    fn integrate(&mut self, fs: f64, si: f64) -> CtrnnOutput {
         let p = &self.params;
         let input = [p.gain * fs, p.gain * si, 0.0, 0.0, 0.0, 0.0];
         #[cfg(target_arch = "x86_64")]
         // SAFETY: SSE2 is part of every x86-64 processor
         unsafe {
-            sse2::euler(&mut self.y, &input, &e, &p.weights, &self.rate)
+            sse2::euler(&mut self.y, &input, &self.firing, &p.weights, &self.rate)
         };
         #[cfg(not(target_arch = "x86_64"))]
-        euler(&mut self.y, &input, &e, &p.weights, &self.rate);
+        euler(&mut self.y, &input, &self.firing, &p.weights, &self.rate);
         // sigma(x) >= 0.5 exactly when x >= 0
         CtrnnOutput {
             speaker: self.y[4] + p.bias[4] >= 0.0,
@@ -106,13 +126,19 @@ impl Ctrnn {
     }
 }
 
+/// sigma = 1 / (1 + e) of each e = e^(-(y_j + theta_j)).
+#[inline(always)]
+fn firing_from<const N: usize>(e: [f64; N]) -> [f64; N] {
+    e.map(|e| 1.0 / (1.0 + e))
+}
+
 /// y_i += (dt / tau_i) (I_i - y_i + sum_j w_ji sigma_j), each sum added in the order j = 0..5.
 #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 #[inline(always)]
 fn euler(
     y: &mut [f64; NEURONS],
     input: &[f64; NEURONS],
-    e: &[f64; NEURONS],
+    firing: &[f64; NEURONS],
     weights: &[[f64; NEURONS]; NEURONS],
     rate: &[f64; NEURONS],
 ) {
@@ -120,8 +146,7 @@ fn euler(
     for i in 0..NEURONS {
         drive[i] = input[i] - y[i];
     }
-    for (row, e) in weights.iter().zip(e) {
-        let firing = 1.0 / (1.0 + e);
+    for (row, &firing) in weights.iter().zip(firing) {
         for i in 0..NEURONS {
             drive[i] += row[i] * firing;
         }
@@ -149,14 +174,13 @@ mod sse2 {
     pub unsafe fn euler(
         y: &mut [f64; NEURONS],
         input: &[f64; NEURONS],
-        e: &[f64; NEURONS],
+        firing: &[f64; NEURONS],
         weights: &[[f64; NEURONS]; NEURONS],
         rate: &[f64; NEURONS],
     ) {
-        let one = _mm_set1_pd(1.0);
         let mut drive = [0, 1, 2].map(|k| _mm_sub_pd(pair(input, k), pair(y, k)));
         for k in 0..NEURONS / 2 {
-            let firing = _mm_div_pd(one, _mm_add_pd(one, pair(e, k)));
+            let firing = pair(firing, k);
             let both = [
                 _mm_unpacklo_pd(firing, firing),
                 _mm_unpackhi_pd(firing, firing),
@@ -252,13 +276,13 @@ mod tests {
         for _ in 0..2000 {
             let y0: [f64; NEURONS] = std::array::from_fn(|_| draw(20.0));
             let input = [draw(10.0), draw(10.0), 0.0, 0.0, 0.0, 0.0];
-            let e: [f64; NEURONS] = std::array::from_fn(|_| draw(8.0).exp());
+            let firing: [f64; NEURONS] = std::array::from_fn(|_| 1.0 / (1.0 + draw(8.0).exp()));
             let weights = std::array::from_fn(|_| std::array::from_fn(|_| draw(10.0)));
             let rate: [f64; NEURONS] = std::array::from_fn(|_| draw(1.0).abs());
             let (mut a, mut b) = (y0, y0);
-            euler(&mut a, &input, &e, &weights, &rate);
+            euler(&mut a, &input, &firing, &weights, &rate);
             // SAFETY: SSE2 is part of every x86-64 processor
-            unsafe { sse2::euler(&mut b, &input, &e, &weights, &rate) };
+            unsafe { sse2::euler(&mut b, &input, &firing, &weights, &rate) };
             assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
         }
     }

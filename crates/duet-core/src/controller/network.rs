@@ -88,6 +88,6 @@ impl Controller for Network {
     }
 
     fn neurons(&self) -> [f64; 6] {
-        self.mc.y
+        self.mc.y()
     }
 }
