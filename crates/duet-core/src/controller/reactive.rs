@@ -71,10 +71,25 @@ impl Reactive {
         max_speed: f64,
     ) -> [[f64; 2]; 2] {
         let mut y = [nets[0].base, nets[1].base];
-        for k in 0..INPUTS {
-            nets[0].add_input(&mut y[0], k, inputs[0][k]);
-            nets[1].add_input(&mut y[1], k, inputs[1][k]);
+        let (p0, p1) = (&nets[0].params, &nets[1].params);
+        for k in 0..INPUTS - 1 {
+            let (i0, i1) = (inputs[0][k], inputs[1][k]);
+            if i0 != 0.0 || i1 != 0.0 {
+                // both robots' sigmoids in one pair of lanes; a robot whose input is 0 fires
+                // exactly `firing_at_zero`, so its change is exactly 0 and adding it is no change
+                let e = exp_each([-(p0.gain * i0 + p0.bias), -(p1.gain * i1 + p1.bias)]);
+                let firing = [1.0 / (1.0 + e[0]), 1.0 / (1.0 + e[1])];
+                for (r, p) in [p0, p1].into_iter().enumerate() {
+                    let change = firing[r] - nets[r].firing_at_zero;
+                    let w = p.weights[k];
+                    y[r][0] += w[0] * change;
+                    y[r][1] += w[1] * change;
+                }
+            }
         }
+        let sc = INPUTS - 1;
+        nets[0].add_input(&mut y[0], sc, inputs[0][sc]);
+        nets[1].add_input(&mut y[1], sc, inputs[1][sc]);
         let e = exp_each([-y[0][0], -y[0][1], -y[1][0], -y[1][1]]);
         [
             [speed(e[0], max_speed), speed(e[1], max_speed)],
