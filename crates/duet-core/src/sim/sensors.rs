@@ -3,6 +3,7 @@
 
 use crate::config::Config;
 use crate::geometry::{box_hit_in_frame, ray_circle_from, Vec2};
+use crate::lanes::{F64x2, Lane};
 use crate::rng::Stream;
 use crate::sim::world::World;
 
@@ -23,8 +24,9 @@ pub type Readings = [f64; READINGS];
 /// Sensor geometry, derived once from the config.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sensors {
-    /// Unit vectors of the IR and light directions relative to the heading.
-    ir_offsets: [Vec2; 5],
+    /// Unit vectors of the IR directions relative to the heading, as pairs of lanes of x and of
+    /// y components (the last pair padded with the fifth), and of the light sensors'.
+    ir_offset_pairs: [[[f64; 2]; 2]; 3],
     light_offsets: [Vec2; 2],
     ir_range: f64,
     light_range: f64,
@@ -37,10 +39,14 @@ pub struct Sensors {
 impl Sensors {
     pub fn new(c: &Config) -> Self {
         Self {
-            ir_offsets: c
-                .sensors
-                .ir_angles_deg
-                .map(|a| Vec2::from_angle(a.to_radians())),
+            ir_offset_pairs: {
+                let o = c
+                    .sensors
+                    .ir_angles_deg
+                    .map(|a| Vec2::from_angle(a.to_radians()));
+                let at = |k: usize| o[k.min(4)];
+                [0, 2, 4].map(|k| [[at(k).x, at(k + 1).x], [at(k).y, at(k + 1).y]])
+            },
             light_offsets: c
                 .sensors
                 .light_angles_deg
@@ -62,6 +68,21 @@ impl Sensors {
         } else {
             value
         }
+    }
+
+    /// The five IR directions for heading `h`: `h.rotated(offset)` of each, two at a time.
+    #[inline(always)]
+    fn ray_directions(&self, h: Vec2) -> [Vec2; 5] {
+        let (hx, hy) = (F64x2::splat(h.x), F64x2::splat(h.y));
+        let mut out = [Vec2::default(); 6];
+        for (pair, [ox, oy]) in out.chunks_exact_mut(2).zip(self.ir_offset_pairs) {
+            let (ox, oy) = (F64x2::new(ox), F64x2::new(oy));
+            let x = (hx * ox - hy * oy).lanes();
+            let y = (hx * oy + hy * ox).lanes();
+            pair[0] = Vec2::new(x[0], y[0]);
+            pair[1] = Vec2::new(x[1], y[1]);
+        }
+        [out[0], out[1], out[2], out[3], out[4]]
     }
 
     /// Robot `i`'s readings in the world as it is now.
@@ -96,7 +117,7 @@ impl Sensors {
         let circle_c = oc_sq - world.radius * world.radius;
         if near_wall | near_door | near_other {
             // obstacle by obstacle, each over all five rays: only the near ones are visited
-            let dirs = self.ir_offsets.map(|offset| pose.dir().rotated(offset));
+            let dirs = self.ray_directions(pose.dir());
             let mut t = [reach; 5];
             if near_wall {
                 for (t, dir) in t.iter_mut().zip(&dirs) {
@@ -135,8 +156,8 @@ impl Sensors {
                 }
             }
             if near_door {
-                for (t, dir) in t.iter_mut().zip(&dirs) {
-                    let d = [dir.dot(axis.dir), dir.dot(normal)];
+                let framed = in_frame(&dirs, axis.dir, normal);
+                for (t, d) in t.iter_mut().zip(framed) {
                     if let Some(hit) = box_hit_in_frame(door_o, d, door_half, *t) {
                         *t = hit;
                     }
@@ -202,6 +223,23 @@ impl Sensors {
     }
 }
 
+/// Each direction's components along `axis` and `normal` (`dir.dot(axis)`, `dir.dot(normal)`),
+/// two directions at a time.
+#[inline(always)]
+fn in_frame(dirs: &[Vec2; 5], axis: Vec2, normal: Vec2) -> [[f64; 2]; 5] {
+    let mut out = [[0.0; 2]; 6];
+    let at = |k: usize| dirs[k.min(4)];
+    for (p, pair) in out.chunks_exact_mut(2).enumerate() {
+        let (a, b) = (at(2 * p), at(2 * p + 1));
+        let (x, y) = (F64x2::new([a.x, b.x]), F64x2::new([a.y, b.y]));
+        let along = (x * F64x2::splat(axis.x) + y * F64x2::splat(axis.y)).lanes();
+        let across = (x * F64x2::splat(normal.x) + y * F64x2::splat(normal.y)).lanes();
+        pair[0] = [along[0], across[0]];
+        pair[1] = [along[1], across[1]];
+    }
+    [out[0], out[1], out[2], out[3], out[4]]
+}
+
 /// `x` clamped to [0, 1]; plain comparisons, as the readings are finite.
 #[inline]
 fn unit_clamp(x: f64) -> f64 {
@@ -222,5 +260,33 @@ fn min_non_negative(t: f64, wall: f64) -> f64 {
         wall
     } else {
         t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lane_ray_directions_and_door_frame_give_the_bits_of_the_plain_forms() {
+        let c = Config::default();
+        let sensors = Sensors::new(&c);
+        let offsets = c
+            .sensors
+            .ir_angles_deg
+            .map(|a| Vec2::from_angle(a.to_radians()));
+        let (axis, normal) = (Vec2::from_angle(0.3), Vec2::from_angle(0.3).perp());
+        let bits = |v: Vec2| (v.x.to_bits(), v.y.to_bits());
+        for i in 0..20_000 {
+            let h = Vec2::from_angle(i as f64 * 3.1e-4 - 3.1);
+            let dirs = sensors.ray_directions(h);
+            for (dir, offset) in dirs.iter().zip(offsets) {
+                assert_eq!(bits(*dir), bits(h.rotated(offset)));
+            }
+            for (d, dir) in in_frame(&dirs, axis, normal).iter().zip(dirs) {
+                assert_eq!(d[0].to_bits(), dir.dot(axis).to_bits());
+                assert_eq!(d[1].to_bits(), dir.dot(normal).to_bits());
+            }
+        }
     }
 }
