@@ -29,7 +29,8 @@ pub struct CtrnnParams {
 /// MC with its cell potentials.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ctrnn {
-    pub params: CtrnnParams,
+    /// Private: the firing below is derived from them.
+    params: CtrnnParams,
     /// dt / tau_i, precomputed.
     rate: [f64; NEURONS],
     y: [f64; NEURONS],
@@ -60,6 +61,10 @@ impl Ctrnn {
         net.firing_at_rest = firing_from(exp_each(net.minus_potentials()));
         net.firing = net.firing_at_rest;
         net
+    }
+
+    pub fn params(&self) -> &CtrnnParams {
+        &self.params
     }
 
     /// The cell potentials y_1..y_6.
