@@ -83,8 +83,22 @@ impl Ctrnn {
     #[inline(always)]
     pub fn step(&mut self, fs: f64, si: f64) -> CtrnnOutput {
         let out = self.integrate(fs, si);
-        self.firing = firing_from(exp_each(self.minus_potentials()));
+        self.refresh_firing();
         out
+    }
+
+    /// `firing` of the current potentials.
+    #[inline(always)]
+    fn refresh_firing(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: SSE2 is part of every x86-64 processor
+            self.firing = unsafe { sse2::firing(&self.y, &self.params.bias) };
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            self.firing = firing_from(exp_each(self.minus_potentials()));
+        }
     }
 
     /// [`Ctrnn::step`] of two networks at once, with the same bits: their sigmoids share vector
@@ -96,12 +110,8 @@ impl Ctrnn {
             a.integrate(inputs[0][0], inputs[0][1]),
             b.integrate(inputs[1][0], inputs[1][1]),
         ];
-        let mut minus = [0.0; 2 * NEURONS];
-        minus[..NEURONS].copy_from_slice(&a.minus_potentials());
-        minus[NEURONS..].copy_from_slice(&b.minus_potentials());
-        let firing = firing_from(exp_each(minus));
-        a.firing.copy_from_slice(&firing[..NEURONS]);
-        b.firing.copy_from_slice(&firing[NEURONS..]);
+        a.refresh_firing();
+        b.refresh_firing();
         out
     }
 
@@ -166,11 +176,38 @@ fn euler(
 #[cfg(target_arch = "x86_64")]
 mod sse2 {
     use super::NEURONS;
+    use crate::controller::exp::{exp, sse2::exp_lanes};
     use std::arch::x86_64::*;
 
     #[inline(always)]
     unsafe fn pair(a: &[f64; NEURONS], k: usize) -> __m128d {
         _mm_loadu_pd(a.as_ptr().add(2 * k))
+    }
+
+    /// [`super::firing_from`] of e^(-(y_j + theta_j)), two neurons to a register: the potentials
+    /// go to the exponential in the registers the Euler step left them in.
+    ///
+    /// # Safety
+    /// Needs SSE2 only.
+    #[inline(always)]
+    pub unsafe fn firing(y: &[f64; NEURONS], bias: &[f64; NEURONS]) -> [f64; NEURONS] {
+        let one = _mm_set1_pd(1.0);
+        let mut out = [0.0; NEURONS];
+        for k in 0..NEURONS / 2 {
+            let minus = _mm_xor_pd(_mm_add_pd(pair(y, k), pair(bias, k)), _mm_set1_pd(-0.0));
+            let magnitude = _mm_andnot_pd(_mm_set1_pd(-0.0), minus);
+            let e = if _mm_movemask_pd(_mm_cmple_pd(magnitude, _mm_set1_pd(700.0))) == 3 {
+                exp_lanes(minus)
+            } else {
+                let mut lanes = [0.0; 2];
+                _mm_storeu_pd(lanes.as_mut_ptr(), minus);
+                let e = lanes.map(exp);
+                _mm_loadu_pd(e.as_ptr())
+            };
+            let f = _mm_div_pd(one, _mm_add_pd(one, e));
+            _mm_storeu_pd(out.as_mut_ptr().add(2 * k), f);
+        }
+        out
     }
 
     /// # Safety
@@ -290,6 +327,31 @@ mod tests {
             unsafe { sse2::euler(&mut b, &input, &firing, &weights, &rate) };
             assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
         }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_vector_firing_gives_the_bits_of_the_scalar_one() {
+        let mut net = Ctrnn::new(
+            CtrnnParams {
+                bias: [0.3, -2.0, 5.0, -0.7, 1e-3, 750.0],
+                tau: [1.0; NEURONS],
+                gain: 1.0,
+                ..Default::default()
+            },
+            0.1,
+        );
+        for i in 0..20_000 {
+            let x = i as f64 * 0.071 - 700.0;
+            net.y = [x, -x, x * 1.7, 0.0, -0.0, f64::NAN.min(x)];
+            let plain = firing_from(exp_each(net.minus_potentials()));
+            // SAFETY: SSE2 is part of every x86-64 processor
+            let lanes = unsafe { sse2::firing(&net.y, &net.params.bias) };
+            assert_eq!(lanes.map(f64::to_bits), plain.map(f64::to_bits), "{x}");
+        }
+        net.y[0] = f64::NAN;
+        // SAFETY: as above
+        assert!(unsafe { sse2::firing(&net.y, &net.params.bias) }[0].is_nan());
     }
 
     #[test]

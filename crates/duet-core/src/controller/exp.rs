@@ -331,7 +331,7 @@ fn exp_lane(x: f64) -> f64 {
 /// [`exp_lane`] on two lanes at once: the same IEEE operations in the same order, so the same
 /// bits; written out because the compiler leaves the table look-up's lanes scalar.
 #[cfg(target_arch = "x86_64")]
-mod sse2 {
+pub(crate) mod sse2 {
     use super::{INV_STEP, ROUND, STEP_HI, STEP_LO, TWO_POW};
     use std::arch::x86_64::*;
 
@@ -339,8 +339,16 @@ mod sse2 {
     /// `x` must be readable and `out` writable for two f64.
     #[inline(always)]
     pub unsafe fn exp_pair(x: *const f64, out: *mut f64) {
+        _mm_storeu_pd(out, exp_lanes(_mm_loadu_pd(x)));
+    }
+
+    /// [`super::exp`] of both lanes, which must lie in [-700, 700].
+    ///
+    /// # Safety
+    /// Needs SSE2 only.
+    #[inline(always)]
+    pub unsafe fn exp_lanes(x: __m128d) -> __m128d {
         let v = |c: f64| _mm_set1_pd(c);
-        let x = _mm_loadu_pd(x);
         let round = v(ROUND);
         let shifted = _mm_add_pd(_mm_mul_pd(x, v(INV_STEP)), round);
         let kf = _mm_sub_pd(shifted, round);
@@ -362,7 +370,7 @@ mod sse2 {
             _mm_set1_epi64x(0xfff0_0000_0000_0000u64 as i64),
         );
         let bits = _mm_add_epi64(_mm_castpd_si128(scaled), exponent);
-        _mm_storeu_pd(out, _mm_castsi128_pd(bits));
+        _mm_castsi128_pd(bits)
     }
 }
 
