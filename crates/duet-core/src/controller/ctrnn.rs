@@ -38,8 +38,6 @@ pub struct Ctrnn {
     /// next step needs only these, and the processor computes them while the rest of the
     /// cycle (MM, motion, the next sensing) runs.
     firing: [f64; NEURONS],
-    /// `firing` at y = 0.
-    firing_at_rest: [f64; NEURONS],
 }
 
 /// What MC outputs after a step.
@@ -56,10 +54,8 @@ impl Ctrnn {
             rate: params.tau.map(|t| dt / t),
             y: [0.0; NEURONS],
             firing: [0.0; NEURONS],
-            firing_at_rest: [0.0; NEURONS],
         };
-        net.firing_at_rest = firing_from(exp_each(net.minus_potentials()));
-        net.firing = net.firing_at_rest;
+        net.refresh_firing();
         net
     }
 
@@ -75,7 +71,7 @@ impl Ctrnn {
     /// Cell potentials back to 0 (at the start of an evaluation, paper §3).
     pub fn reset(&mut self) {
         self.y = [0.0; NEURONS];
-        self.firing = self.firing_at_rest;
+        self.refresh_firing();
     }
 
     /// One Euler step with floor reading `fs` and microphone reading `si`; outputs are read
@@ -97,8 +93,16 @@ impl Ctrnn {
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
-            self.firing = firing_from(exp_each(self.minus_potentials()));
+            self.firing = self.portable_firing();
         }
+    }
+
+    /// sigma(y_j + theta_j) = 1 / (1 + e^(-(y_j + theta_j))) in plain arithmetic.
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+    #[inline(always)]
+    fn portable_firing(&self) -> [f64; NEURONS] {
+        let minus = std::array::from_fn(|j| -(self.y[j] + self.params.bias[j]));
+        exp_each(minus).map(|e| 1.0 / (1.0 + e))
     }
 
     /// [`Ctrnn::step`] of two networks at once, with the same bits: their sigmoids share vector
@@ -113,12 +117,6 @@ impl Ctrnn {
         a.refresh_firing();
         b.refresh_firing();
         out
-    }
-
-    /// -(y_j + theta_j): sigma(y_j + theta_j) = 1 / (1 + e^(-(y_j + theta_j))).
-    #[inline(always)]
-    fn minus_potentials(&self) -> [f64; NEURONS] {
-        std::array::from_fn(|j| -(self.y[j] + self.params.bias[j]))
     }
 
     /// One Euler step (MODEL 4.1) from the firing of the current potentials.
@@ -139,12 +137,6 @@ impl Ctrnn {
             sc: self.y[5] + p.bias[5] >= 0.0,
         }
     }
-}
-
-/// sigma = 1 / (1 + e) of each e = e^(-(y_j + theta_j)).
-#[inline(always)]
-fn firing_from<const N: usize>(e: [f64; N]) -> [f64; N] {
-    e.map(|e| 1.0 / (1.0 + e))
 }
 
 /// y_i += (dt / tau_i) (I_i - y_i + sum_j w_ji sigma_j), each sum added in the order j = 0..5.
@@ -184,7 +176,7 @@ mod sse2 {
         _mm_loadu_pd(a.as_ptr().add(2 * k))
     }
 
-    /// [`super::firing_from`] of e^(-(y_j + theta_j)), two neurons to a register: the potentials
+    /// [`super::Ctrnn::portable_firing`], two neurons to a register: the potentials
     /// go to the exponential in the registers the Euler step left them in.
     ///
     /// # Safety
@@ -344,7 +336,7 @@ mod tests {
         for i in 0..20_000 {
             let x = i as f64 * 0.071 - 700.0;
             net.y = [x, -x, x * 1.7, 0.0, -0.0, f64::NAN.min(x)];
-            let plain = firing_from(exp_each(net.minus_potentials()));
+            let plain = net.portable_firing();
             // SAFETY: SSE2 is part of every x86-64 processor
             let lanes = unsafe { sse2::firing(&net.y, &net.params.bias) };
             assert_eq!(lanes.map(f64::to_bits), plain.map(f64::to_bits), "{x}");

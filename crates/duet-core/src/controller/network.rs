@@ -23,9 +23,7 @@ impl Network {
             max_speed: config.robot.max_wheel_speed,
         }
     }
-}
 
-impl Network {
     /// MM's wheels from the readings and MC's outputs.
     #[inline(always)]
     fn drive(&self, r: &Readings, out: CtrnnOutput, clamp: Option<bool>) -> Action {
@@ -70,21 +68,14 @@ impl Controller for Network {
             [&mut a.mc, &mut b.mc],
             [[r[0][FS], r[0][SI]], [r[1][FS], r[1][SI]]],
         );
-        let (inputs_a, sc_a) = mm_inputs(&r[0], out[0], clamp);
-        let (inputs_b, sc_b) = mm_inputs(&r[1], out[1], clamp);
+        let [(inputs_a, sc_a), (inputs_b, sc_b)] = [0, 1].map(|i| mm_inputs(&r[i], out[i], clamp));
         let wheels = Reactive::wheels_both([&a.mm, &b.mm], [&inputs_a, &inputs_b], a.max_speed);
-        [
-            Action {
-                wheels: wheels[0],
-                speaker: out[0].speaker,
-                sc: sc_a,
-            },
-            Action {
-                wheels: wheels[1],
-                speaker: out[1].speaker,
-                sc: sc_b,
-            },
-        ]
+        let sc = [sc_a, sc_b];
+        [0, 1].map(|i| Action {
+            wheels: wheels[i],
+            speaker: out[i].speaker,
+            sc: sc[i],
+        })
     }
 
     fn neurons(&self) -> [f64; 6] {

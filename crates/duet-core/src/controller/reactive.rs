@@ -80,10 +80,7 @@ impl Reactive {
                 let e = exp_each([-(p0.gain * i0 + p0.bias), -(p1.gain * i1 + p1.bias)]);
                 let firing = [1.0 / (1.0 + e[0]), 1.0 / (1.0 + e[1])];
                 for (r, p) in [p0, p1].into_iter().enumerate() {
-                    let change = firing[r] - nets[r].firing_at_zero;
-                    let w = p.weights[k];
-                    y[r][0] += w[0] * change;
-                    y[r][1] += w[1] * change;
+                    accumulate(&mut y[r], p.weights[k], firing[r] - nets[r].firing_at_zero);
                 }
             }
         }
@@ -107,12 +104,16 @@ impl Reactive {
             } else {
                 sigmoid(p.gain * input + p.bias)
             };
-            let change = firing - self.firing_at_zero;
-            let w = p.weights[k];
-            y[0] += w[0] * change;
-            y[1] += w[1] * change;
+            accumulate(y, p.weights[k], firing - self.firing_at_zero);
         }
     }
+}
+
+/// y += w * change, both motor neurons.
+#[inline(always)]
+fn accumulate(y: &mut [f64; 2], w: [f64; 2], change: f64) {
+    y[0] += w[0] * change;
+    y[1] += w[1] * change;
 }
 
 /// Wheel speed from e^(-y): sigma(y) mapped onto [-max, max] (MODEL 4.2).
