@@ -36,7 +36,8 @@ fn main() {
     for _ in 0..gens {
         let s = pool.install(|| evo.step());
         cycles += s.cycles;
-        println!("gen {} best {:.3} mean {:.3}", s.generation, s.best, s.mean);
+        // full precision, so that comparing two builds' output compares their bits
+        println!("gen {} best {:?} mean {:?}", s.generation, s.best, s.mean);
     }
     let secs = start.elapsed().as_secs_f64();
     println!(

@@ -1,7 +1,8 @@
-//! Two f64 lanes with the IEEE operations of scalar f64, so that a formula written once for
-//! [`Lane`] gives the same bits on one value or on two at once.
+//! Vectors of f64 lanes with the IEEE operations of scalar f64, so that a formula written once
+//! for [`Lane`] (or, with comparisons and selection, [`Masked`]) gives the same bits on one value
+//! or on two ([`F64x2`]) or four ([`F64x4`]) at once.
 
-use std::ops::{Add, Mul, Sub};
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 /// What a formula shared by scalars and vector lanes needs.
 pub trait Lane: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
@@ -15,10 +16,300 @@ impl Lane for f64 {
     }
 }
 
+/// Branch-free formulas: what was `if c { a } else { b }` on a scalar becomes
+/// `select(c, a, b)` lane by lane, each lane computing both sides with the scalar's operations.
+pub trait Masked: Lane + Div<Output = Self> + Neg<Output = Self> {
+    type Mask: Copy + BitAnd<Output = Self::Mask> + BitOr<Output = Self::Mask> + Not<Output = Self::Mask>;
+    /// Every lane `value`.
+    fn every(value: bool) -> Self::Mask;
+    /// Whether any lane is set.
+    fn any(mask: Self::Mask) -> bool;
+    fn lt(self, o: Self) -> Self::Mask;
+    fn le(self, o: Self) -> Self::Mask;
+    fn gt(self, o: Self) -> Self::Mask;
+    fn ge(self, o: Self) -> Self::Mask;
+    fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
+    fn abs(self) -> Self;
+    fn sqrt(self) -> Self;
+}
+
+impl Masked for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn every(value: bool) -> bool {
+        value
+    }
+    #[inline(always)]
+    fn any(mask: bool) -> bool {
+        mask
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> bool {
+        self <= o
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> bool {
+        self > o
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> bool {
+        self >= o
+    }
+    #[inline(always)]
+    fn select(mask: bool, yes: Self, no: Self) -> Self {
+        if mask {
+            yes
+        } else {
+            no
+        }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+}
+
 #[cfg(not(target_arch = "x86_64"))]
 pub use plain::F64x2;
 #[cfg(target_arch = "x86_64")]
 pub use sse2::F64x2;
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+pub use plain4::F64x4;
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+pub use avx::F64x4;
+
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+mod avx {
+    use super::{Lane, Masked};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+    // SAFETY (every block below): this module is compiled only where AVX is enabled.
+
+    /// Four f64 in one AVX register.
+    #[derive(Clone, Copy, Debug)]
+    pub struct F64x4(__m256d);
+
+    /// Four lanes of all-ones or all-zeros bits, as AVX's comparisons leave them.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Mask4(__m256d);
+
+    impl F64x4 {
+        #[inline(always)]
+        pub fn new(lanes: [f64; 4]) -> Self {
+            Self(unsafe { _mm256_loadu_pd(lanes.as_ptr()) })
+        }
+
+        #[inline(always)]
+        pub fn lanes(self) -> [f64; 4] {
+            let mut out = [0.0; 4];
+            unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
+            out
+        }
+    }
+
+    impl Lane for F64x4 {
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            Self(unsafe { _mm256_set1_pd(x) })
+        }
+    }
+
+    macro_rules! binary {
+        ($type:ident, $trait:ident, $method:ident, $intrinsic:ident) => {
+            impl $trait for $type {
+                type Output = Self;
+                #[inline(always)]
+                fn $method(self, o: Self) -> Self {
+                    Self(unsafe { $intrinsic(self.0, o.0) })
+                }
+            }
+        };
+    }
+    binary!(F64x4, Add, add, _mm256_add_pd);
+    binary!(F64x4, Sub, sub, _mm256_sub_pd);
+    binary!(F64x4, Mul, mul, _mm256_mul_pd);
+    binary!(F64x4, Div, div, _mm256_div_pd);
+    binary!(Mask4, BitAnd, bitand, _mm256_and_pd);
+    binary!(Mask4, BitOr, bitor, _mm256_or_pd);
+
+    impl Neg for F64x4 {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            Self(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+        }
+    }
+
+    impl Not for Mask4 {
+        type Output = Self;
+        #[inline(always)]
+        fn not(self) -> Self {
+            Self(unsafe { _mm256_xor_pd(self.0, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))) })
+        }
+    }
+
+    impl Masked for F64x4 {
+        type Mask = Mask4;
+        #[inline(always)]
+        fn every(value: bool) -> Mask4 {
+            Mask4(unsafe { _mm256_castsi256_pd(_mm256_set1_epi64x(-(value as i64))) })
+        }
+        #[inline(always)]
+        fn any(mask: Mask4) -> bool {
+            unsafe { _mm256_movemask_pd(mask.0) != 0 }
+        }
+        // the ordered, quiet predicates: false when either side is NaN, as Rust's operators
+        #[inline(always)]
+        fn lt(self, o: Self) -> Mask4 {
+            Mask4(unsafe { _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> Mask4 {
+            Mask4(unsafe { _mm256_cmp_pd::<_CMP_LE_OQ>(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> Mask4 {
+            Mask4(unsafe { _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn ge(self, o: Self) -> Mask4 {
+            Mask4(unsafe { _mm256_cmp_pd::<_CMP_GE_OQ>(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn select(mask: Mask4, yes: Self, no: Self) -> Self {
+            Self(unsafe { _mm256_blendv_pd(no.0, yes.0, mask.0) })
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Self(unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Self(unsafe { _mm256_sqrt_pd(self.0) })
+        }
+    }
+}
+
+/// [`F64x4`] lane by lane, where there is no AVX (and in tests, to check it against AVX).
+#[cfg(any(not(all(target_arch = "x86_64", target_feature = "avx")), test))]
+mod plain4 {
+    use super::{Lane, Masked};
+    use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+    #[derive(Clone, Copy, Debug)]
+    pub struct F64x4([f64; 4]);
+
+    #[derive(Clone, Copy, Debug)]
+    pub struct Mask4([bool; 4]);
+
+    impl F64x4 {
+        #[inline(always)]
+        pub fn new(lanes: [f64; 4]) -> Self {
+            Self(lanes)
+        }
+
+        #[inline(always)]
+        pub fn lanes(self) -> [f64; 4] {
+            self.0
+        }
+
+        #[inline(always)]
+        fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> Mask4 {
+            Mask4(std::array::from_fn(|k| f(self.0[k], o.0[k])))
+        }
+    }
+
+    impl Lane for F64x4 {
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            Self([x; 4])
+        }
+    }
+
+    macro_rules! lane_op {
+        ($type:ident, $trait:ident, $method:ident, $op:tt) => {
+            impl $trait for $type {
+                type Output = Self;
+                #[inline(always)]
+                fn $method(self, o: Self) -> Self {
+                    Self(std::array::from_fn(|k| self.0[k] $op o.0[k]))
+                }
+            }
+        };
+    }
+    lane_op!(F64x4, Add, add, +);
+    lane_op!(F64x4, Sub, sub, -);
+    lane_op!(F64x4, Mul, mul, *);
+    lane_op!(F64x4, Div, div, /);
+    lane_op!(Mask4, BitAnd, bitand, &);
+    lane_op!(Mask4, BitOr, bitor, |);
+
+    impl Neg for F64x4 {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            Self(self.0.map(|x| -x))
+        }
+    }
+
+    impl Not for Mask4 {
+        type Output = Self;
+        #[inline(always)]
+        fn not(self) -> Self {
+            Self(self.0.map(|m| !m))
+        }
+    }
+
+    impl Masked for F64x4 {
+        type Mask = Mask4;
+        #[inline(always)]
+        fn every(value: bool) -> Mask4 {
+            Mask4([value; 4])
+        }
+        #[inline(always)]
+        fn any(mask: Mask4) -> bool {
+            mask.0.iter().any(|&m| m)
+        }
+        #[inline(always)]
+        fn lt(self, o: Self) -> Mask4 {
+            self.test(o, |a, b| a < b)
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> Mask4 {
+            self.test(o, |a, b| a <= b)
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> Mask4 {
+            self.test(o, |a, b| a > b)
+        }
+        #[inline(always)]
+        fn ge(self, o: Self) -> Mask4 {
+            self.test(o, |a, b| a >= b)
+        }
+        #[inline(always)]
+        fn select(mask: Mask4, yes: Self, no: Self) -> Self {
+            Self(std::array::from_fn(|k| if mask.0[k] { yes.0[k] } else { no.0[k] }))
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Self(self.0.map(f64::abs))
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Self(self.0.map(f64::sqrt))
+        }
+    }
+}
 
 #[cfg(target_arch = "x86_64")]
 mod sse2 {
@@ -124,7 +415,7 @@ mod plain {
 
 #[cfg(test)]
 mod tests {
-    use super::{plain, Lane};
+    use super::{plain, plain4, Lane, Masked};
 
     fn formula<T: Lane>(x: T, y: T) -> T {
         (x * y - T::splat(0.1)) * (x + y) + x * T::splat(1e-17)
@@ -142,6 +433,35 @@ mod tests {
             {
                 let sse2 = formula(super::F64x2::new(x), super::F64x2::new(y)).lanes();
                 assert_eq!(sse2.map(f64::to_bits), scalar);
+            }
+        }
+    }
+
+    /// Every operation of [`Masked`] but `any`; NaN, infinities and signed zeros go through it.
+    fn masked_formula<T: Masked>(x: T, y: T) -> T {
+        let k = T::splat;
+        let q = (x / y).abs().sqrt();
+        let pick = (x.lt(y) & !y.ge(k(0.0))) | x.gt(k(1e300)) | (x.le(y) & T::every(false));
+        T::select(pick, -q, x - y)
+    }
+
+    #[test]
+    fn every_four_lane_type_gives_the_bits_of_scalars() {
+        let special = [0.0, -0.0, 1.0, -1.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e-310];
+        for i in 0..20_000 {
+            let f = i as f64;
+            let x = [f * 0.37 - 1000.0, special[i % 8], -(f.sqrt()), special[(i / 8) % 8]];
+            let y = [1.0 / (f + 0.5), f * 1e5 - 3e8, special[(i / 64) % 8], f - 10_000.0];
+            let scalar = [0, 1, 2, 3].map(|k| masked_formula(x[k], y[k]).to_bits());
+            let any_less = (0..4).any(|k| x[k] < y[k]);
+            let (px, py) = (plain4::F64x4::new(x), plain4::F64x4::new(y));
+            assert_eq!(masked_formula(px, py).lanes().map(f64::to_bits), scalar);
+            assert_eq!(plain4::F64x4::any(px.lt(py)), any_less);
+            #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+            {
+                let (ax, ay) = (super::F64x4::new(x), super::F64x4::new(y));
+                assert_eq!(masked_formula(ax, ay).lanes().map(f64::to_bits), scalar);
+                assert_eq!(super::F64x4::any(ax.lt(ay)), any_less);
             }
         }
     }

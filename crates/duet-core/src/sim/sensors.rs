@@ -2,8 +2,8 @@
 //! sensors, the floor sensor and the microphone.
 
 use crate::config::Config;
-use crate::geometry::{box_hit_in_frame, ray_circle_from, Vec2};
-use crate::lanes::{F64x2, Lane};
+use crate::geometry::Vec2;
+use crate::lanes::{F64x4, Lane, Masked};
 use crate::rng::Stream;
 use crate::sim::world::World;
 
@@ -24,9 +24,10 @@ pub type Readings = [f64; READINGS];
 /// Sensor geometry, derived once from the config.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sensors {
-    /// Unit vectors of the IR directions relative to the heading, as pairs of lanes of x and of
-    /// y components (the last pair padded with the fifth), and of the light sensors'.
-    ir_offset_pairs: [[[f64; 2]; 2]; 3],
+    /// Unit vectors of the IR directions relative to the heading: IR1..IR4 as lanes of x and
+    /// of y components, IR5 on its own; and of the light sensors'.
+    ir_offsets_x4: [[f64; 4]; 2],
+    ir_offset_last: Vec2,
     light_offsets: [Vec2; 2],
     ir_range: f64,
     light_range: f64,
@@ -38,15 +39,16 @@ pub struct Sensors {
 
 impl Sensors {
     pub fn new(c: &Config) -> Self {
+        let ir_offsets = c
+            .sensors
+            .ir_angles_deg
+            .map(|a| Vec2::from_angle(a.to_radians()));
         Self {
-            ir_offset_pairs: {
-                let o = c
-                    .sensors
-                    .ir_angles_deg
-                    .map(|a| Vec2::from_angle(a.to_radians()));
-                let at = |k: usize| o[k.min(4)];
-                [0, 2, 4].map(|k| [[at(k).x, at(k + 1).x], [at(k).y, at(k + 1).y]])
-            },
+            ir_offsets_x4: [
+                std::array::from_fn(|k| ir_offsets[k].x),
+                std::array::from_fn(|k| ir_offsets[k].y),
+            ],
+            ir_offset_last: ir_offsets[4],
             light_offsets: c
                 .sensors
                 .light_angles_deg
@@ -70,110 +72,24 @@ impl Sensors {
         }
     }
 
-    /// The five IR directions for heading `h`: `h.rotated(offset)` of each, two at a time.
-    #[inline(always)]
-    fn ray_directions(&self, h: Vec2) -> [Vec2; 5] {
-        let (hx, hy) = (F64x2::splat(h.x), F64x2::splat(h.y));
-        let mut out = [Vec2::default(); 6];
-        for (pair, [ox, oy]) in out.chunks_exact_mut(2).zip(self.ir_offset_pairs) {
-            let (ox, oy) = (F64x2::new(ox), F64x2::new(oy));
-            let x = (hx * ox - hy * oy).lanes();
-            let y = (hx * oy + hy * ox).lanes();
-            pair[0] = Vec2::new(x[0], y[0]);
-            pair[1] = Vec2::new(x[1], y[1]);
-        }
-        [out[0], out[1], out[2], out[3], out[4]]
-    }
-
     /// Robot `i`'s readings in the world as it is now.
     pub fn read(&self, world: &World, i: usize, rng: &mut Stream) -> Readings {
         let pose = world.poses[i];
         let origin = pose.position;
         let mut out = [0.0; READINGS];
-        // a ray reads 0 beyond `reach` from the centre, so only obstacles within it are cast at;
-        // skipping one leaves t = reach, which is what min(reach, its hit) would have given
-        let reach = world.radius + self.ir_range;
-        let arena = &world.arena;
-        let near_east = arena.half_width - origin.x < reach;
-        let near_west = arena.half_width + origin.x < reach;
-        let near_north = arena.half_length - origin.y < reach;
-        let near_south = arena.half_length + origin.y < reach;
-        // `|` rather than `||`: four comparisons are cheaper than the branches between them
-        let near_wall = near_east | near_west | near_north | near_south;
-        let axis = world.door_axis();
-        let normal = axis.dir.perp();
-        let half_thickness = world.door.half_thickness;
-        let door_reach = reach + half_thickness;
-        // the box around the door's capsule of reach: cheaper than the capsule and still safe
-        let door_o = [origin.dot(axis.dir), origin.dot(normal)];
-        let near_door =
-            door_o[1].abs() < door_reach && door_o[0].abs() < axis.half_length + door_reach;
-        let door_half = [axis.half_length, half_thickness];
-        let other = world.poses[1 - i].position;
-        let other_reach = reach + world.radius;
-        let oc = origin - other;
-        let oc_sq = oc.norm_sq();
-        let near_other = oc_sq < other_reach * other_reach;
-        let circle_c = oc_sq - world.radius * world.radius;
-        if near_wall | near_door | near_other {
-            // obstacle by obstacle, each over all five rays: only the near ones are visited
-            let dirs = self.ray_directions(pose.dir());
-            let mut t = [reach; 5];
-            if near_wall {
-                for (t, dir) in t.iter_mut().zip(&dirs) {
-                    // the wall a ray heads for is the only one it can meet
-                    let tx = if dir.x > 1e-12 {
-                        if near_east {
-                            (arena.half_width - origin.x) / dir.x
-                        } else {
-                            reach
-                        }
-                    } else if dir.x < -1e-12 {
-                        if near_west {
-                            (-arena.half_width - origin.x) / dir.x
-                        } else {
-                            reach
-                        }
-                    } else {
-                        reach
-                    };
-                    let ty = if dir.y > 1e-12 {
-                        if near_north {
-                            (arena.half_length - origin.y) / dir.y
-                        } else {
-                            reach
-                        }
-                    } else if dir.y < -1e-12 {
-                        if near_south {
-                            (-arena.half_length - origin.y) / dir.y
-                        } else {
-                            reach
-                        }
-                    } else {
-                        reach
-                    };
-                    *t = min_non_negative(min_non_negative(*t, tx), ty);
-                }
-            }
-            if near_door {
-                let framed = in_frame(&dirs, axis.dir, normal);
-                for (t, d) in t.iter_mut().zip(framed) {
-                    if let Some(hit) = box_hit_in_frame(door_o, d, door_half, *t) {
-                        *t = hit;
-                    }
-                }
-            }
-            if near_other {
-                for (t, dir) in t.iter_mut().zip(&dirs) {
-                    if let Some(hit) = ray_circle_from(oc, circle_c, *dir) {
-                        if hit < *t {
-                            *t = hit;
-                        }
-                    }
-                }
-            }
+        let scene = RayScene::new(world, i, self.ir_range);
+        if scene.near_wall | scene.near_door | scene.near_other {
+            // rays IR1..IR4 four to a register, IR5 on its own, through the same formula
+            let h = pose.dir();
+            let (hx, hy) = (F64x4::splat(h.x), F64x4::splat(h.y));
+            let [ox, oy] = self.ir_offsets_x4.map(F64x4::new);
+            let four = scene.distances(hx * ox - hy * oy, hx * oy + hy * ox);
+            let fifth = h.rotated(self.ir_offset_last);
+            let mut t = [0.0; 5];
+            t[..4].copy_from_slice(&four.lanes());
+            t[4] = scene.distances(fifth.x, fifth.y);
             for (k, &t) in t.iter().enumerate() {
-                if t < reach {
+                if t < scene.reach {
                     let value = unit_clamp(1.0 - (t - world.radius) / self.ir_range);
                     out[IR1 + k] = self.noisy(value, self.ir_noise, rng);
                 }
@@ -223,23 +139,168 @@ impl Sensors {
     }
 }
 
-/// Each direction's components along `axis` and `normal` (`dir.dot(axis)`, `dir.dot(normal)`),
-/// two directions at a time.
-#[inline(always)]
-fn in_frame(dirs: &[Vec2; 5], axis: Vec2, normal: Vec2) -> [[f64; 2]; 5] {
-    let mut out = [[0.0; 2]; 6];
-    let at = |k: usize| dirs[k.min(4)];
-    for (p, pair) in out.chunks_exact_mut(2).enumerate() {
-        let (a, b) = (at(2 * p), at(2 * p + 1));
-        let (x, y) = (F64x2::new([a.x, b.x]), F64x2::new([a.y, b.y]));
-        let along = (x * F64x2::splat(axis.x) + y * F64x2::splat(axis.y)).lanes();
-        let across = (x * F64x2::splat(normal.x) + y * F64x2::splat(normal.y)).lanes();
-        pair[0] = [along[0], across[0]];
-        pair[1] = [along[1], across[1]];
-    }
-    [out[0], out[1], out[2], out[3], out[4]]
+/// What one robot's IR rays can meet from where it stands, in the forms the ray casts need:
+/// a ray reads 0 beyond `reach` from the centre, so only obstacles within it are cast at, and
+/// skipping one leaves t = reach, which is what min(reach, its hit) would have given.
+struct RayScene {
+    reach: f64,
+    near_wall: bool,
+    near_east: bool,
+    near_west: bool,
+    near_north: bool,
+    near_south: bool,
+    /// Signed distances from the centre to the east, west, north and south walls' lines.
+    to_east: f64,
+    to_west: f64,
+    to_north: f64,
+    to_south: f64,
+    near_door: bool,
+    door_axis: Vec2,
+    door_normal: Vec2,
+    /// The centre in the door's frame (along the bar, across it), and the bar's half extents.
+    door_origin: [f64; 2],
+    door_half: [f64; 2],
+    near_other: bool,
+    /// The centre relative to the other robot's, and |that|^2 - radius^2.
+    from_other: Vec2,
+    circle_c: f64,
 }
 
+impl RayScene {
+    #[inline(always)]
+    fn new(world: &World, i: usize, ir_range: f64) -> Self {
+        let origin = world.poses[i].position;
+        let reach = world.radius + ir_range;
+        let arena = &world.arena;
+        let to_east = arena.half_width - origin.x;
+        let to_north = arena.half_length - origin.y;
+        let near_east = to_east < reach;
+        let near_west = arena.half_width + origin.x < reach;
+        let near_north = to_north < reach;
+        let near_south = arena.half_length + origin.y < reach;
+        let axis = world.door_axis();
+        let door_normal = axis.dir.perp();
+        let half_thickness = world.door.half_thickness;
+        let door_reach = reach + half_thickness;
+        // the box around the door's capsule of reach: cheaper than the capsule and still safe
+        let door_origin = [origin.dot(axis.dir), origin.dot(door_normal)];
+        let near_door = door_origin[1].abs() < door_reach
+            && door_origin[0].abs() < axis.half_length + door_reach;
+        let other_reach = reach + world.radius;
+        let from_other = origin - world.poses[1 - i].position;
+        let oc_sq = from_other.norm_sq();
+        Self {
+            reach,
+            // `|` rather than `||`: four comparisons are cheaper than the branches between them
+            near_wall: near_east | near_west | near_north | near_south,
+            near_east,
+            near_west,
+            near_north,
+            near_south,
+            to_east,
+            to_west: -arena.half_width - origin.x,
+            to_north,
+            to_south: -arena.half_length - origin.y,
+            near_door,
+            door_axis: axis.dir,
+            door_normal,
+            door_origin,
+            door_half: [axis.half_length, half_thickness],
+            near_other: oc_sq < other_reach * other_reach,
+            from_other,
+            circle_c: oc_sq - world.radius * world.radius,
+        }
+    }
+
+    /// Distance from the centre along each lane's unit direction (dx, dy) to the first
+    /// obstacle, or `reach` when none is nearer: obstacle by obstacle, only the near ones.
+    /// Each lane computes every branch of the scalar casts and keeps the one the scalar takes.
+    #[inline(always)]
+    fn distances<L: Masked>(&self, dx: L, dy: L) -> L {
+        let mut t = L::splat(self.reach);
+        if self.near_wall {
+            // the wall a ray heads for is the only one it can meet
+            let tx = self.wall(dx, [self.near_east, self.near_west], [self.to_east, self.to_west]);
+            let ty = self.wall(dy, [self.near_north, self.near_south], [self.to_north, self.to_south]);
+            t = min_non_negative(min_non_negative(t, tx), ty);
+        }
+        if self.near_door {
+            t = self.door(dx, dy, t);
+        }
+        if self.near_other {
+            t = self.other_robot(dx, dy, t);
+        }
+        t
+    }
+
+    /// Distance along component `d` of the direction to the wall on its positive side
+    /// (`to[0]`) or negative side (`to[1]`), if that wall is near; `reach` otherwise.
+    #[inline(always)]
+    fn wall<L: Masked>(&self, d: L, near: [bool; 2], to: [f64; 2]) -> L {
+        let k = L::splat;
+        let positive = d.gt(k(1e-12)) & L::every(near[0]);
+        let negative = d.lt(k(-1e-12)) & L::every(near[1]);
+        let heading = positive | negative;
+        if !L::any(heading) {
+            return k(self.reach);
+        }
+        let hit = L::select(positive, k(to[0]), k(to[1])) / d;
+        L::select(heading, hit, k(self.reach))
+    }
+
+    /// `t`, or the distance to the door's bar where a ray meets it first: the slab test of
+    /// [`crate::geometry::box_hit_in_frame`], thin axis first, lane by lane.
+    #[inline(always)]
+    fn door<L: Masked>(&self, dx: L, dy: L, t: L) -> L {
+        let k = L::splat;
+        let (o, half) = (self.door_origin, self.door_half);
+        let along = dx * k(self.door_axis.x) + dy * k(self.door_axis.y);
+        let across = dx * k(self.door_normal.x) + dy * k(self.door_normal.y);
+        // beside the bar's long face and heading away from it
+        let mut miss = (L::every(o[1] > half[1]) & across.ge(k(0.0)))
+            | (L::every(o[1] < -half[1]) & across.le(k(0.0)));
+        if !L::any(!miss) {
+            return t;
+        }
+        let (mut t_in, mut t_out) = (k(0.0), k(f64::INFINITY));
+        for (d, o, h) in [(across, o[1], half[1]), (along, o[0], half[0])] {
+            let parallel = d.abs().lt(k(1e-12));
+            let a = k(-h - o) / d;
+            let b = k(h - o) / d;
+            let a_first = a.lt(b);
+            let (near, far) = (L::select(a_first, a, b), L::select(a_first, b, a));
+            t_in = L::select(!parallel & near.gt(t_in), near, t_in);
+            t_out = L::select(!parallel & far.lt(t_out), far, t_out);
+            miss = miss | (parallel & L::every(o.abs() > h)) | t_in.ge(t);
+            if !L::any(!miss) {
+                return t;
+            }
+        }
+        L::select(miss | !t_in.le(t_out), t, t_in)
+    }
+
+    /// `t`, or the distance to the other robot's body where a ray meets it nearer:
+    /// [`crate::geometry::ray_circle_from`] lane by lane.
+    #[inline(always)]
+    fn other_robot<L: Masked>(&self, dx: L, dy: L, t: L) -> L {
+        let k = L::splat;
+        let b = k(self.from_other.x) * dx + k(self.from_other.y) * dy;
+        let c = self.circle_c;
+        let disc = b * b - k(c);
+        // outside and heading away, or passing by
+        let miss = (b.gt(k(0.0)) & L::every(c > 0.0)) | disc.lt(k(0.0));
+        if !L::any(!miss) {
+            return t;
+        }
+        let root = disc.sqrt();
+        let near = -b - root;
+        let ahead = near.ge(k(0.0));
+        // a ray from inside the body (never, as bodies do not overlap) meets it at once
+        let inside = (-b + root).ge(k(0.0));
+        let hit = L::select(ahead, near, k(0.0));
+        L::select(!miss & (ahead | inside) & hit.lt(t), hit, t)
+    }
+}
 /// `x` clamped to [0, 1]; plain comparisons, as the readings are finite.
 #[inline]
 fn unit_clamp(x: f64) -> f64 {
@@ -252,41 +313,89 @@ fn unit_clamp(x: f64) -> f64 {
     }
 }
 
-/// min(t, max(wall, 0)): a wall hit behind the origin counts as touching.
-#[inline]
-fn min_non_negative(t: f64, wall: f64) -> f64 {
-    let wall = if wall > 0.0 { wall } else { 0.0 };
-    if wall < t {
-        wall
-    } else {
-        t
-    }
+/// min(t, max(wall, 0)) lane by lane: a wall hit behind the origin counts as touching.
+#[inline(always)]
+fn min_non_negative<L: Masked>(t: L, wall: L) -> L {
+    let wall = L::select(wall.gt(L::splat(0.0)), wall, L::splat(0.0));
+    L::select(wall.lt(t), wall, t)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::{box_hit_in_frame, ray_circle_from};
+    use crate::rng::StreamKey;
+    use crate::sim::robot::Pose;
+    use crate::sim::Environment;
 
-    #[test]
-    fn lane_ray_directions_and_door_frame_give_the_bits_of_the_plain_forms() {
-        let c = Config::default();
-        let sensors = Sensors::new(&c);
-        let offsets = c
-            .sensors
-            .ir_angles_deg
-            .map(|a| Vec2::from_angle(a.to_radians()));
-        let (axis, normal) = (Vec2::from_angle(0.3), Vec2::from_angle(0.3).perp());
-        let bits = |v: Vec2| (v.x.to_bits(), v.y.to_bits());
-        for i in 0..20_000 {
-            let h = Vec2::from_angle(i as f64 * 3.1e-4 - 3.1);
-            let dirs = sensors.ray_directions(h);
-            for (dir, offset) in dirs.iter().zip(offsets) {
-                assert_eq!(bits(*dir), bits(h.rotated(offset)));
-            }
-            for (d, dir) in in_frame(&dirs, axis, normal).iter().zip(dirs) {
-                assert_eq!(d[0].to_bits(), dir.dot(axis).to_bits());
-                assert_eq!(d[1].to_bits(), dir.dot(normal).to_bits());
+    /// The scalar cast, branch by branch, with the geometry module's ray functions.
+    fn reference(scene: &RayScene, dir: Vec2) -> f64 {
+        let mut t = scene.reach;
+        if scene.near_wall {
+            let wall = |d: f64, near: [bool; 2], to: [f64; 2]| {
+                if d > 1e-12 && near[0] {
+                    to[0] / d
+                } else if d < -1e-12 && near[1] {
+                    to[1] / d
+                } else {
+                    scene.reach
+                }
+            };
+            let tx = wall(dir.x, [scene.near_east, scene.near_west], [scene.to_east, scene.to_west]);
+            let ty = wall(dir.y, [scene.near_north, scene.near_south], [scene.to_north, scene.to_south]);
+            t = t.min(tx.max(0.0)).min(ty.max(0.0));
+        }
+        if scene.near_door {
+            let d = [dir.dot(scene.door_axis), dir.dot(scene.door_normal)];
+            if let Some(hit) = box_hit_in_frame(scene.door_origin, d, scene.door_half, t) {
+                t = hit;
             }
         }
+        if scene.near_other {
+            if let Some(hit) = ray_circle_from(scene.from_other, scene.circle_c, dir) {
+                t = t.min(hit);
+            }
+        }
+        t
+    }
+
+    #[test]
+    fn four_rays_to_a_register_give_the_bits_of_the_scalar_cast() {
+        let c = Config::default();
+        let mut w = World::new(&c, Environment::E10);
+        let mut rng = Stream::new(StreamKey::new(7, 0, 0, 0));
+        let mut near = [0usize; 3];
+        for n in 0..200_000 {
+            // headings on multiples of 45 degrees give rays exactly along an axis
+            let heading = if n % 7 == 0 {
+                (rng.below(8) as f64) * std::f64::consts::FRAC_PI_4
+            } else {
+                rng.range(-3.2, 3.2)
+            };
+            let x = rng.range(-19.0, 19.0);
+            let y = rng.range(-54.0, 54.0);
+            let other = Vec2::new(x + rng.range(-25.0, 25.0), y + rng.range(-25.0, 25.0));
+            w.poses = [Pose::new(x, y, heading), Pose::new(other.x, other.y, 0.0)];
+            w.set_door_angle(if n % 3 == 0 { 0.0 } else { rng.range(-0.2, 1.8) });
+            let scene = RayScene::new(&w, 0, c.sensors.ir_range);
+            near[0] += scene.near_wall as usize;
+            near[1] += scene.near_door as usize;
+            near[2] += scene.near_other as usize;
+            let h = w.poses[0].dir();
+            let dirs = c
+                .sensors
+                .ir_angles_deg
+                .map(|a| h.rotated(Vec2::from_angle(a.to_radians())));
+            let lanes = |f: fn(&Vec2) -> f64| F64x4::new(std::array::from_fn(|k| f(&dirs[k])));
+            let four = scene.distances(lanes(|d| d.x), lanes(|d| d.y)).lanes();
+            for (k, dir) in dirs.iter().enumerate() {
+                let expected = reference(&scene, *dir).to_bits();
+                assert_eq!(scene.distances(dir.x, dir.y).to_bits(), expected, "ray {k} of {n}");
+                if k < 4 {
+                    assert_eq!(four[k].to_bits(), expected, "lane {k} of {n}");
+                }
+            }
+        }
+        assert!(near.iter().all(|&m| m > 20_000), "every obstacle tried often: {near:?}");
     }
 }
