@@ -72,6 +72,14 @@ impl Sensors {
         }
     }
 
+    /// An IR reading before noise, max(0, 1 - d / range) for the distance d from the body's
+    /// surface, of a ray that meets something `t` from the centre.
+    #[inline(always)]
+    fn ir_value<L: Masked>(&self, radius: f64, t: L) -> L {
+        let k = L::splat;
+        unit_clamp(k(1.0) - (t - k(radius)) / k(self.ir_range))
+    }
+
     /// Robot `i`'s readings in the world as it is now.
     pub fn read(&self, world: &World, i: usize, rng: &mut Stream) -> Readings {
         let pose = world.poses[i];
@@ -85,14 +93,15 @@ impl Sensors {
             let [ox, oy] = self.ir_offsets_x4.map(F64x4::new);
             let four = scene.distances(hx * ox - hy * oy, hx * oy + hy * ox);
             let fifth = h.rotated(self.ir_offset_last);
-            let mut t = [0.0; 5];
-            t[..4].copy_from_slice(&four.lanes());
-            t[4] = scene.distances(fifth.x, fifth.y);
-            for (k, &t) in t.iter().enumerate() {
-                if t < scene.reach {
-                    let value = unit_clamp(1.0 - (t - world.radius) / self.ir_range);
-                    out[IR1 + k] = self.noisy(value, self.ir_noise, rng);
+            let fifth = scene.distances(fifth.x, fifth.y);
+            let (t, values) = (four.lanes(), self.ir_value(world.radius, four).lanes());
+            for k in 0..4 {
+                if t[k] < scene.reach {
+                    out[IR1 + k] = self.noisy(values[k], self.ir_noise, rng);
                 }
+            }
+            if fifth < scene.reach {
+                out[IR5] = self.noisy(self.ir_value(world.radius, fifth), self.ir_noise, rng);
             }
         }
         let lit = world.phase.lights();
@@ -302,15 +311,10 @@ impl RayScene {
     }
 }
 /// `x` clamped to [0, 1]; plain comparisons, as the readings are finite.
-#[inline]
-fn unit_clamp(x: f64) -> f64 {
-    if x < 0.0 {
-        0.0
-    } else if x > 1.0 {
-        1.0
-    } else {
-        x
-    }
+#[inline(always)]
+fn unit_clamp<L: Masked>(x: L) -> L {
+    let k = L::splat;
+    L::select(x.lt(k(0.0)), k(0.0), L::select(x.gt(k(1.0)), k(1.0), x))
 }
 
 /// min(t, max(wall, 0)) lane by lane: a wall hit behind the origin counts as touching.
