@@ -82,7 +82,7 @@ pub use plain::F64x2;
 #[cfg(target_arch = "x86_64")]
 pub use sse2::F64x2;
 
-#[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+#[cfg(all(not(all(target_arch = "x86_64", target_feature = "avx")), test))]
 pub use plain4::F64x4;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
 pub use avx::F64x4;
@@ -200,8 +200,10 @@ mod avx {
     }
 }
 
-/// [`F64x4`] lane by lane, where there is no AVX (and in tests, to check it against AVX).
+/// [`F64x4`] lane by lane, where there is no AVX (and in tests, to check it against AVX). The
+/// simulation uses four lanes only with AVX, so elsewhere this serves the tests alone.
 #[cfg(any(not(all(target_arch = "x86_64", target_feature = "avx")), test))]
+#[allow(dead_code)]
 mod plain4 {
     use super::{Lane, Masked};
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};

@@ -3,7 +3,9 @@
 
 use crate::config::Config;
 use crate::geometry::Vec2;
-use crate::lanes::{F64x4, Lane, Masked};
+use crate::lanes::Masked;
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+use crate::lanes::{F64x4, Lane};
 use crate::rng::Stream;
 use crate::sim::world::World;
 
@@ -24,10 +26,10 @@ pub type Readings = [f64; READINGS];
 /// Sensor geometry, derived once from the config.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sensors {
-    /// Unit vectors of the IR directions relative to the heading: IR1..IR4 as lanes of x and
-    /// of y components, IR5 on its own; and of the light sensors'.
+    /// Unit vectors of the IR directions relative to the heading, also as lanes of the x and
+    /// of the y components of IR1..IR4; and of the light sensors'.
+    ir_offsets: [Vec2; 5],
     ir_offsets_x4: [[f64; 4]; 2],
-    ir_offset_last: Vec2,
     light_offsets: [Vec2; 2],
     ir_range: f64,
     light_range: f64,
@@ -48,7 +50,7 @@ impl Sensors {
                 std::array::from_fn(|k| ir_offsets[k].x),
                 std::array::from_fn(|k| ir_offsets[k].y),
             ],
-            ir_offset_last: ir_offsets[4],
+            ir_offsets,
             light_offsets: c
                 .sensors
                 .light_angles_deg
@@ -87,21 +89,35 @@ impl Sensors {
         let mut out = [0.0; READINGS];
         let scene = RayScene::new(world, i, self.ir_range);
         if scene.near_wall | scene.near_door | scene.near_other {
-            // rays IR1..IR4 four to a register, IR5 on its own, through the same formula
             let h = pose.dir();
-            let (hx, hy) = (F64x4::splat(h.x), F64x4::splat(h.y));
-            let [ox, oy] = self.ir_offsets_x4.map(F64x4::new);
-            let four = scene.distances(hx * ox - hy * oy, hx * oy + hy * ox);
-            let fifth = h.rotated(self.ir_offset_last);
-            let fifth = scene.distances(fifth.x, fifth.y);
-            let (t, values) = (four.lanes(), self.ir_value(world.radius, four).lanes());
-            for k in 0..4 {
-                if t[k] < scene.reach {
-                    out[IR1 + k] = self.noisy(values[k], self.ir_noise, rng);
-                }
+            #[cfg_attr(not(target_feature = "avx"), allow(unused_mut))]
+            let (mut t, mut values) = ([0.0; 5], [0.0; 5]);
+            // with AVX, IR1..IR4 four to a register and IR5 on its own, through the same
+            // formula; without, computing every branch of four rays costs more than it saves
+            #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+            let on_their_own = {
+                let (hx, hy) = (F64x4::splat(h.x), F64x4::splat(h.y));
+                let [ox, oy] = self.ir_offsets_x4.map(F64x4::new);
+                let four = scene.distances(hx * ox - hy * oy, hx * oy + hy * ox);
+                t[..4].copy_from_slice(&four.lanes());
+                values[..4].copy_from_slice(&self.ir_value(world.radius, four).lanes());
+                4..5
+            };
+            #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+            let on_their_own = 0..5;
+            for k in on_their_own.clone() {
+                let dir = h.rotated(self.ir_offsets[k]);
+                t[k] = scene.distances(dir.x, dir.y);
             }
-            if fifth < scene.reach {
-                out[IR5] = self.noisy(self.ir_value(world.radius, fifth), self.ir_noise, rng);
+            for k in 0..5 {
+                if t[k] < scene.reach {
+                    let value = if on_their_own.contains(&k) {
+                        self.ir_value(world.radius, t[k])
+                    } else {
+                        values[k]
+                    };
+                    out[IR1 + k] = self.noisy(value, self.ir_noise, rng);
+                }
             }
         }
         let lit = world.phase.lights();
@@ -328,6 +344,7 @@ fn min_non_negative<L: Masked>(t: L, wall: L) -> L {
 mod tests {
     use super::*;
     use crate::geometry::{box_hit_in_frame, ray_circle_from};
+    use crate::lanes::F64x4;
     use crate::rng::StreamKey;
     use crate::sim::robot::Pose;
     use crate::sim::Environment;
