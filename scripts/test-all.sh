@@ -13,4 +13,8 @@ if ! command -v chromium >/dev/null 2>&1; then
 fi
 pip install -e ".[test]"
 cargo test --workspace --release
+# the four-lane ray casts are compiled only for AVX builds: test them too where the processor can
+if grep -qw avx2 /proc/cpuinfo 2>/dev/null; then
+  RUSTFLAGS="-C target-cpu=x86-64-v3" cargo test -p duet-core --release --lib --target-dir target/x86-64-v3
+fi
 python -m pytest
