@@ -26,9 +26,10 @@ pub type Readings = [f64; READINGS];
 /// Sensor geometry, derived once from the config.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sensors {
-    /// Unit vectors of the IR directions relative to the heading, also as lanes of the x and
-    /// of the y components of IR1..IR4; and of the light sensors'.
+    /// Unit vectors of the IR directions relative to the heading; with AVX, also the x and
+    /// the y components of IR1..IR4 as lanes to load; and of the light sensors'.
     ir_offsets: [Vec2; 5],
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
     ir_offsets_x4: [[f64; 4]; 2],
     light_offsets: [Vec2; 2],
     ir_range: f64,
@@ -46,6 +47,7 @@ impl Sensors {
             .ir_angles_deg
             .map(|a| Vec2::from_angle(a.to_radians()));
         Self {
+            #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
             ir_offsets_x4: [
                 std::array::from_fn(|k| ir_offsets[k].x),
                 std::array::from_fn(|k| ir_offsets[k].y),
@@ -74,12 +76,25 @@ impl Sensors {
         }
     }
 
-    /// An IR reading before noise, max(0, 1 - d / range) for the distance d from the body's
-    /// surface, of a ray that meets something `t` from the centre.
+    /// Distance from the centre to what each IR ray meets first for heading `h`, or
+    /// `scene.reach` when nothing is nearer.
     #[inline(always)]
-    fn ir_value<L: Masked>(&self, radius: f64, t: L) -> L {
-        let k = L::splat;
-        unit_clamp(k(1.0) - (t - k(radius)) / k(self.ir_range))
+    fn ray_distances(&self, scene: &RayScene, h: Vec2) -> [f64; 5] {
+        let single = |k: usize| {
+            let dir = h.rotated(self.ir_offsets[k]);
+            scene.distances(dir.x, dir.y)
+        };
+        // with AVX, IR1..IR4 four to a register through the same formula; without, computing
+        // every branch of four rays costs more than it saves
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+        {
+            let (hx, hy) = (F64x4::splat(h.x), F64x4::splat(h.y));
+            let [ox, oy] = self.ir_offsets_x4.map(F64x4::new);
+            let [a, b, c, d] = scene.distances(hx * ox - hy * oy, hx * oy + hy * ox).lanes();
+            [a, b, c, d, single(4)]
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+        std::array::from_fn(single)
     }
 
     /// Robot `i`'s readings in the world as it is now.
@@ -89,33 +104,9 @@ impl Sensors {
         let mut out = [0.0; READINGS];
         let scene = RayScene::new(world, i, self.ir_range);
         if scene.near_wall | scene.near_door | scene.near_other {
-            let h = pose.dir();
-            #[cfg_attr(not(target_feature = "avx"), allow(unused_mut))]
-            let (mut t, mut values) = ([0.0; 5], [0.0; 5]);
-            // with AVX, IR1..IR4 four to a register and IR5 on its own, through the same
-            // formula; without, computing every branch of four rays costs more than it saves
-            #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
-            let on_their_own = {
-                let (hx, hy) = (F64x4::splat(h.x), F64x4::splat(h.y));
-                let [ox, oy] = self.ir_offsets_x4.map(F64x4::new);
-                let four = scene.distances(hx * ox - hy * oy, hx * oy + hy * ox);
-                t[..4].copy_from_slice(&four.lanes());
-                values[..4].copy_from_slice(&self.ir_value(world.radius, four).lanes());
-                4..5
-            };
-            #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
-            let on_their_own = 0..5;
-            for k in on_their_own.clone() {
-                let dir = h.rotated(self.ir_offsets[k]);
-                t[k] = scene.distances(dir.x, dir.y);
-            }
-            for k in 0..5 {
-                if t[k] < scene.reach {
-                    let value = if on_their_own.contains(&k) {
-                        self.ir_value(world.radius, t[k])
-                    } else {
-                        values[k]
-                    };
+            for (k, t) in self.ray_distances(&scene, pose.dir()).into_iter().enumerate() {
+                if t < scene.reach {
+                    let value = unit_clamp(1.0 - (t - world.radius) / self.ir_range);
                     out[IR1 + k] = self.noisy(value, self.ir_noise, rng);
                 }
             }
@@ -327,10 +318,15 @@ impl RayScene {
     }
 }
 /// `x` clamped to [0, 1]; plain comparisons, as the readings are finite.
-#[inline(always)]
-fn unit_clamp<L: Masked>(x: L) -> L {
-    let k = L::splat;
-    L::select(x.lt(k(0.0)), k(0.0), L::select(x.gt(k(1.0)), k(1.0), x))
+#[inline]
+fn unit_clamp(x: f64) -> f64 {
+    if x < 0.0 {
+        0.0
+    } else if x > 1.0 {
+        1.0
+    } else {
+        x
+    }
 }
 
 /// min(t, max(wall, 0)) lane by lane: a wall hit behind the origin counts as touching.
