@@ -12,9 +12,7 @@ if ! command -v chromium >/dev/null 2>&1; then
   fi
 fi
 pip install -e ".[test]"
+# on a processor with AVX2 this checks both compiled copies of the evaluation loop against
+# each other, bit for bit (duet_core::cpu)
 cargo test --workspace --release
-# the four-lane ray casts are compiled only for AVX builds: test them too where the processor can
-if grep -qw avx2 /proc/cpuinfo 2>/dev/null; then
-  RUSTFLAGS="-C target-cpu=x86-64-v3" cargo test -p duet-core --release --lib --target-dir target/x86-64-v3
-fi
 python -m pytest

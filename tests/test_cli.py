@@ -1,4 +1,5 @@
 import json
+import sqlite3
 
 
 def test_scripted_json_reports_every_environment(duet):
@@ -55,6 +56,28 @@ def test_bench_json_reports_every_key_consistently(duet):
     # the fixed population's trials last long, as in most of a real run: the bench measures them
     assert 500 < r["mean_cycles_per_trial"] <= 900
     assert 0 < r["peak_rss_mb"] < 10_000
+    assert r["vector_path"] in ("avx2", "baseline")
+
+
+def test_the_portable_copy_of_the_loop_can_be_forced_and_gives_the_same_run(duet, tmp_path):
+    stores = {}
+    for simd in ("auto", "baseline"):
+        out = tmp_path / simd
+        duet("evolve", "--runs", 1, "--generations", 2, "--threads", 2, "--out", out, check=True,
+             env={"DUET_SIMD": simd})
+        db = sqlite3.connect(out / "runs.sqlite")
+        stores[simd] = db.execute("SELECT run, generation, best, mean, min, std, best_index, best_genotype, fitness, cycles"
+                                   " FROM generations ORDER BY run, generation").fetchall()
+        db.close()
+    assert len(stores["auto"]) == 2 and stores["auto"] == stores["baseline"]
+    proc = duet("bench", "--json", "--generations", 1, "--repeats", 1, env={"DUET_SIMD": "baseline"}, check=True)
+    assert json.loads(proc.stdout)["vector_path"] == "baseline"
+
+
+def test_a_bad_simd_choice_is_refused_in_one_line(duet):
+    proc = duet("bench", "--generations", 1, env={"DUET_SIMD": "avx9000"})
+    assert proc.returncode != 0 and "DUET_SIMD" in proc.stderr and "avx9000" in proc.stderr
+    assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
 
 
 def test_bench_rejects_a_bad_thread_count(duet):

@@ -83,6 +83,8 @@ def run_bench(threads: int = 0, generations: int = 3, repeats: int = 3) -> dict:
     side (as ``duet evolve`` runs the full experiment); each the median of ``repeats``
     measurements taken in turn, so that a burst of load from another job moves none much.
     The projection uses the side-by-side rate, which is how the experiment's ten runs go."""
+    from . import _core
+
     config = Config.preset("paper")
     population = bench_population()
     all_threads = threads or os.cpu_count() or 1
@@ -115,6 +117,7 @@ def run_bench(threads: int = 0, generations: int = 3, repeats: int = 3) -> dict:
         "seconds_per_generation_runs_side_by_side": experiment_seconds_per_generation,
         "mean_cycles_per_trial": cycles / (generations * len(population) * 8),
         "repeats": repeats,
+        "vector_path": _core.vector_path(),
         "peak_rss_mb": evolve_peak_rss_mb(),
         "projected_full_experiment_seconds": experiment_seconds_per_generation * FULL_EXPERIMENT_GENERATIONS,
     }

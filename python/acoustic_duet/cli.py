@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 
 import click
@@ -437,6 +438,7 @@ def bench(threads, generations, repeats, as_json) -> None:
     if as_json:
         click.echo(json.dumps(r, indent=2))
         return
+    click.echo(f"evaluation loop compiled for:  {r['vector_path']}")
     click.echo(f"robot-cycles/s, 1 thread:      {r['robot_cycles_per_second_1_thread']:,.0f}")
     click.echo(f"robot-cycles/s, {r['threads']} threads:     {r['robot_cycles_per_second_all_threads']:,.0f}"
                f"  (x{r['scaling']:.2f})")
@@ -448,7 +450,14 @@ def bench(threads, generations, repeats, as_json) -> None:
     click.echo(f"projected 10 x 4800 run:       {r['projected_full_experiment_seconds'] / 60:.1f} min")
 
 
+SIMD_VARIABLE, SIMD_CHOICES = "DUET_SIMD", ("auto", "baseline")
+
+
 def main() -> None:
+    simd = os.environ.get(SIMD_VARIABLE, "auto")
+    if simd not in SIMD_CHOICES:
+        click.echo(f"Error: {SIMD_VARIABLE}={simd!r}: expected one of {', '.join(SIMD_CHOICES)}", err=True)
+        sys.exit(2)
     try:
         cli(standalone_mode=False)
     except click.exceptions.Abort:

@@ -19,7 +19,10 @@ impl Lane for f64 {
 /// Branch-free formulas: what was `if c { a } else { b }` on a scalar becomes
 /// `select(c, a, b)` lane by lane, each lane computing both sides with the scalar's operations.
 pub trait Masked: Lane + Div<Output = Self> + Neg<Output = Self> {
-    type Mask: Copy + BitAnd<Output = Self::Mask> + BitOr<Output = Self::Mask> + Not<Output = Self::Mask>;
+    type Mask: Copy
+        + BitAnd<Output = Self::Mask>
+        + BitOr<Output = Self::Mask>
+        + Not<Output = Self::Mask>;
     /// Every lane `value`.
     fn every(value: bool) -> Self::Mask;
     /// Whether any lane is set.
@@ -82,18 +85,20 @@ pub use plain::F64x2;
 #[cfg(target_arch = "x86_64")]
 pub use sse2::F64x2;
 
-#[cfg(all(not(all(target_arch = "x86_64", target_feature = "avx")), test))]
-pub use plain4::F64x4;
-#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+#[cfg(target_arch = "x86_64")]
 pub use avx::F64x4;
+#[cfg(all(not(target_arch = "x86_64"), test))]
+pub use plain4::F64x4;
 
-#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+#[cfg(target_arch = "x86_64")]
 mod avx {
     use super::{Lane, Masked};
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
-    // SAFETY (every block below): this module is compiled only where AVX is enabled.
+    // SAFETY (every block below): an F64x4 is only made in code that runs after
+    // `crate::cpu::avx2_available` said yes: the AVX2 copy of the evaluation loop, and tests
+    // that ask first. Everything here is inlined into that code, which is compiled for AVX.
 
     /// Four f64 in one AVX register.
     #[derive(Clone, Copy, Debug)]
@@ -200,9 +205,9 @@ mod avx {
     }
 }
 
-/// [`F64x4`] lane by lane, where there is no AVX (and in tests, to check it against AVX). The
-/// simulation uses four lanes only with AVX, so elsewhere this serves the tests alone.
-#[cfg(any(not(all(target_arch = "x86_64", target_feature = "avx")), test))]
+/// [`F64x4`] lane by lane, for the tests: they check it, and the scalar, against AVX. The
+/// simulation uses four lanes only with AVX.
+#[cfg(test)]
 #[allow(dead_code)]
 mod plain4 {
     use super::{Lane, Masked};
@@ -300,7 +305,13 @@ mod plain4 {
         }
         #[inline(always)]
         fn select(mask: Mask4, yes: Self, no: Self) -> Self {
-            Self(std::array::from_fn(|k| if mask.0[k] { yes.0[k] } else { no.0[k] }))
+            Self(std::array::from_fn(|k| {
+                if mask.0[k] {
+                    yes.0[k]
+                } else {
+                    no.0[k]
+                }
+            }))
         }
         #[inline(always)]
         fn abs(self) -> Self {
@@ -449,18 +460,37 @@ mod tests {
 
     #[test]
     fn every_four_lane_type_gives_the_bits_of_scalars() {
-        let special = [0.0, -0.0, 1.0, -1.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e-310];
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e-310,
+        ];
         for i in 0..20_000 {
             let f = i as f64;
-            let x = [f * 0.37 - 1000.0, special[i % 8], -(f.sqrt()), special[(i / 8) % 8]];
-            let y = [1.0 / (f + 0.5), f * 1e5 - 3e8, special[(i / 64) % 8], f - 10_000.0];
+            let x = [
+                f * 0.37 - 1000.0,
+                special[i % 8],
+                -(f.sqrt()),
+                special[(i / 8) % 8],
+            ];
+            let y = [
+                1.0 / (f + 0.5),
+                f * 1e5 - 3e8,
+                special[(i / 64) % 8],
+                f - 10_000.0,
+            ];
             let scalar = [0, 1, 2, 3].map(|k| masked_formula(x[k], y[k]).to_bits());
             let any_less = (0..4).any(|k| x[k] < y[k]);
             let (px, py) = (plain4::F64x4::new(x), plain4::F64x4::new(y));
             assert_eq!(masked_formula(px, py).lanes().map(f64::to_bits), scalar);
             assert_eq!(plain4::F64x4::any(px.lt(py)), any_less);
-            #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
-            {
+            #[cfg(target_arch = "x86_64")]
+            if crate::cpu::avx2_available() {
                 let (ax, ay) = (super::F64x4::new(x), super::F64x4::new(y));
                 assert_eq!(masked_formula(ax, ay).lanes().map(f64::to_bits), scalar);
                 assert_eq!(super::F64x4::any(ax.lt(ay)), any_less);

@@ -7,6 +7,7 @@
 //! - [`config`]: the configuration tree; `Config::default()` is the paper preset, and every
 //!   field documents its unit and whether the paper states it or we chose it.
 //! - [`error`]: the one error type, raised only where input enters.
+//! - [`cpu`]: which compiled copy of the evaluation loop this processor runs (same bits).
 //! - [`rng`]: xoshiro256++ streams keyed by (seed, generation, genotype, trial).
 //! - [`geometry`]: vectors, segments and ray casts.
 //! - [`sim`]: the world (arena, lights, floor, door, robots, sensors); knows nothing of brains.
@@ -21,6 +22,7 @@
 
 pub mod config;
 pub mod controller;
+pub mod cpu;
 pub mod error;
 pub mod evolution;
 pub mod ga;

@@ -88,7 +88,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 }
 
 /// [`sin_cos`] of two angles, with the same bits, both in one pair of lanes.
-#[inline]
+#[inline(always)]
 pub fn sin_cos_pair(x: [f64; 2]) -> [(f64, f64); 2] {
     if x[0].abs() <= FAST_LIMIT && x[1].abs() <= FAST_LIMIT {
         let (shifted, hi, lo) = reduce(F64x2::new(x));

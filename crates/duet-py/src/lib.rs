@@ -14,6 +14,12 @@ use pyo3::types::PyDict;
 use crate::errors::IntoPyResult;
 
 /// The paper preset as JSON.
+/// "avx2" or "baseline": the compiled copy of the evaluation loop this process runs.
+#[pyfunction]
+fn vector_path() -> &'static str {
+    duet_core::cpu::vector_path().name()
+}
+
 #[pyfunction]
 fn default_config_json() -> String {
     Config::default().to_json()
@@ -130,6 +136,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evolution::post_evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(evolution::trace_sequence, m)?)?;
     m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(vector_path, m)?)?;
     m.add_function(wrap_pyfunction!(resolve_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(config_schema, m)?)?;
     m.add_function(wrap_pyfunction!(run_scripted, m)?)?;

@@ -62,6 +62,8 @@ impl Controller for Network {
         self.drive(r, out, clamp)
     }
 
+    // inlined so that the AVX2 copy of the evaluation loop (crate::cpu) compiles it for AVX2
+    #[inline(always)]
     fn act_both(nets: &mut [Self; 2], r: &[Readings; 2], clamp: Option<bool>) -> [Action; 2] {
         let [a, b] = nets;
         let out = Ctrnn::step_both(

@@ -39,7 +39,7 @@ impl Pose {
     }
 
     /// [`Pose::turn`] of two poses, with the same bits; both sines and cosines at once.
-    #[inline]
+    #[inline(always)]
     pub fn turn_both(poses: &mut [Pose; 2], deltas: [f64; 2]) {
         if deltas[0] == 0.0 || deltas[1] == 0.0 {
             poses[0].turn(deltas[0]);

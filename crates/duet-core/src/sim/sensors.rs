@@ -4,7 +4,7 @@
 use crate::config::Config;
 use crate::geometry::Vec2;
 use crate::lanes::Masked;
-#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+#[cfg(target_arch = "x86_64")]
 use crate::lanes::{F64x4, Lane};
 use crate::rng::Stream;
 use crate::sim::world::World;
@@ -26,10 +26,10 @@ pub type Readings = [f64; READINGS];
 /// Sensor geometry, derived once from the config.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sensors {
-    /// Unit vectors of the IR directions relative to the heading; with AVX, also the x and
+    /// Unit vectors of the IR directions relative to the heading; on x86-64, also the x and
     /// the y components of IR1..IR4 as lanes to load; and of the light sensors'.
     ir_offsets: [Vec2; 5],
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    #[cfg(target_arch = "x86_64")]
     ir_offsets_x4: [[f64; 4]; 2],
     light_offsets: [Vec2; 2],
     ir_range: f64,
@@ -47,7 +47,7 @@ impl Sensors {
             .ir_angles_deg
             .map(|a| Vec2::from_angle(a.to_radians()));
         Self {
-            #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+            #[cfg(target_arch = "x86_64")]
             ir_offsets_x4: [
                 std::array::from_fn(|k| ir_offsets[k].x),
                 std::array::from_fn(|k| ir_offsets[k].y),
@@ -77,34 +77,58 @@ impl Sensors {
     }
 
     /// Distance from the centre to what each IR ray meets first for heading `h`, or
-    /// `scene.reach` when nothing is nearer.
+    /// `scene.reach` when nothing is nearer: ray by ray, or with `FOUR_LANES` IR1..IR4 in one
+    /// AVX register through the same formula (only in code compiled for AVX: see
+    /// [`Sensors::read_avx2`]).
     #[inline(always)]
-    fn ray_distances(&self, scene: &RayScene, h: Vec2) -> [f64; 5] {
+    fn ray_distances<const FOUR_LANES: bool>(&self, scene: &RayScene, h: Vec2) -> [f64; 5] {
         let single = |k: usize| {
             let dir = h.rotated(self.ir_offsets[k]);
             scene.distances(dir.x, dir.y)
         };
-        // with AVX, IR1..IR4 four to a register through the same formula; without, computing
-        // every branch of four rays costs more than it saves
-        #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
-        {
+        #[cfg(target_arch = "x86_64")]
+        if FOUR_LANES {
             let (hx, hy) = (F64x4::splat(h.x), F64x4::splat(h.y));
             let [ox, oy] = self.ir_offsets_x4.map(F64x4::new);
-            let [a, b, c, d] = scene.distances(hx * ox - hy * oy, hx * oy + hy * ox).lanes();
-            [a, b, c, d, single(4)]
+            let [a, b, c, d] = scene
+                .distances(hx * ox - hy * oy, hx * oy + hy * ox)
+                .lanes();
+            return [a, b, c, d, single(4)];
         }
-        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+        // without AVX, computing every branch of four rays costs more than it saves
         std::array::from_fn(single)
     }
 
     /// Robot `i`'s readings in the world as it is now.
     pub fn read(&self, world: &World, i: usize, rng: &mut Stream) -> Readings {
+        self.read_with::<false>(world, i, rng)
+    }
+
+    /// [`Sensors::read`] compiled for AVX2, its first four rays cast in one register; the same
+    /// bits. Callers must have checked [`crate::cpu::avx2_available`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx2,fma")]
+    pub(crate) fn read_avx2(&self, world: &World, i: usize, rng: &mut Stream) -> Readings {
+        self.read_with::<true>(world, i, rng)
+    }
+
+    #[inline(always)]
+    fn read_with<const FOUR_LANES: bool>(
+        &self,
+        world: &World,
+        i: usize,
+        rng: &mut Stream,
+    ) -> Readings {
         let pose = world.poses[i];
         let origin = pose.position;
         let mut out = [0.0; READINGS];
         let scene = RayScene::new(world, i, self.ir_range);
         if scene.near_wall | scene.near_door | scene.near_other {
-            for (k, t) in self.ray_distances(&scene, pose.dir()).into_iter().enumerate() {
+            for (k, t) in self
+                .ray_distances::<FOUR_LANES>(&scene, pose.dir())
+                .into_iter()
+                .enumerate()
+            {
                 if t < scene.reach {
                     let value = unit_clamp(1.0 - (t - world.radius) / self.ir_range);
                     out[IR1 + k] = self.noisy(value, self.ir_noise, rng);
@@ -236,8 +260,16 @@ impl RayScene {
         let mut t = L::splat(self.reach);
         if self.near_wall {
             // the wall a ray heads for is the only one it can meet
-            let tx = self.wall(dx, [self.near_east, self.near_west], [self.to_east, self.to_west]);
-            let ty = self.wall(dy, [self.near_north, self.near_south], [self.to_north, self.to_south]);
+            let tx = self.wall(
+                dx,
+                [self.near_east, self.near_west],
+                [self.to_east, self.to_west],
+            );
+            let ty = self.wall(
+                dy,
+                [self.near_north, self.near_south],
+                [self.to_north, self.to_south],
+            );
             t = min_non_negative(min_non_negative(t, tx), ty);
         }
         if self.near_door {
@@ -358,8 +390,16 @@ mod tests {
                     scene.reach
                 }
             };
-            let tx = wall(dir.x, [scene.near_east, scene.near_west], [scene.to_east, scene.to_west]);
-            let ty = wall(dir.y, [scene.near_north, scene.near_south], [scene.to_north, scene.to_south]);
+            let tx = wall(
+                dir.x,
+                [scene.near_east, scene.near_west],
+                [scene.to_east, scene.to_west],
+            );
+            let ty = wall(
+                dir.y,
+                [scene.near_north, scene.near_south],
+                [scene.to_north, scene.to_south],
+            );
             t = t.min(tx.max(0.0)).min(ty.max(0.0));
         }
         if scene.near_door {
@@ -382,6 +422,10 @@ mod tests {
         let mut w = World::new(&c, Environment::E10);
         let mut rng = Stream::new(StreamKey::new(7, 0, 0, 0));
         let mut near = [0usize; 3];
+        let avx = crate::cpu::avx2_available();
+        if !avx {
+            eprintln!("this processor has no AVX2: the four-lane cast is not checked here");
+        }
         for n in 0..200_000 {
             // headings on multiples of 45 degrees give rays exactly along an axis
             let heading = if n % 7 == 0 {
@@ -393,7 +437,11 @@ mod tests {
             let y = rng.range(-54.0, 54.0);
             let other = Vec2::new(x + rng.range(-25.0, 25.0), y + rng.range(-25.0, 25.0));
             w.poses = [Pose::new(x, y, heading), Pose::new(other.x, other.y, 0.0)];
-            w.set_door_angle(if n % 3 == 0 { 0.0 } else { rng.range(-0.2, 1.8) });
+            w.set_door_angle(if n % 3 == 0 {
+                0.0
+            } else {
+                rng.range(-0.2, 1.8)
+            });
             let scene = RayScene::new(&w, 0, c.sensors.ir_range);
             near[0] += scene.near_wall as usize;
             near[1] += scene.near_door as usize;
@@ -404,15 +452,22 @@ mod tests {
                 .ir_angles_deg
                 .map(|a| h.rotated(Vec2::from_angle(a.to_radians())));
             let lanes = |f: fn(&Vec2) -> f64| F64x4::new(std::array::from_fn(|k| f(&dirs[k])));
-            let four = scene.distances(lanes(|d| d.x), lanes(|d| d.y)).lanes();
+            let four = avx.then(|| scene.distances(lanes(|d| d.x), lanes(|d| d.y)).lanes());
             for (k, dir) in dirs.iter().enumerate() {
                 let expected = reference(&scene, *dir).to_bits();
-                assert_eq!(scene.distances(dir.x, dir.y).to_bits(), expected, "ray {k} of {n}");
-                if k < 4 {
+                assert_eq!(
+                    scene.distances(dir.x, dir.y).to_bits(),
+                    expected,
+                    "ray {k} of {n}"
+                );
+                if let Some(four) = four.filter(|_| k < 4) {
                     assert_eq!(four[k].to_bits(), expected, "lane {k} of {n}");
                 }
             }
         }
-        assert!(near.iter().all(|&m| m > 20_000), "every obstacle tried often: {near:?}");
+        assert!(
+            near.iter().all(|&m| m > 20_000),
+            "every obstacle tried often: {near:?}"
+        );
     }
 }

@@ -2,6 +2,7 @@
 //! It knows nothing of controllers or of the trial's rules; [`crate::task`] drives it.
 
 use crate::config::Config;
+use crate::cpu::{Baseline, Isa};
 use crate::geometry::{CentredSegment, Vec2};
 use crate::rng::Stream;
 use crate::sim::arena::{Arena, Environment, Phase};
@@ -96,9 +97,15 @@ impl World {
     }
 
     pub fn sense(&self, rng: &mut Stream) -> [Readings; 2] {
+        self.sense_with::<Baseline>(rng)
+    }
+
+    /// [`World::sense`] through one compiled copy of the sensing code.
+    #[inline(always)]
+    pub(crate) fn sense_with<I: Isa>(&self, rng: &mut Stream) -> [Readings; 2] {
         [
-            self.sensors.read(self, 0, rng),
-            self.sensors.read(self, 1, rng),
+            I::read(&self.sensors, self, 0, rng),
+            I::read(&self.sensors, self, 1, rng),
         ]
     }
 
@@ -223,6 +230,18 @@ impl World {
 
     /// One cycle (MODEL 2.4): both displacements, then the door, then robot 0, then robot 1.
     pub fn step(&mut self, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
+        self.step_inline(wheels, speakers, rng)
+    }
+
+    /// [`World::step`] compiled for AVX2 (see [`crate::cpu`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx2,fma")]
+    pub(crate) fn step_avx2(&mut self, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
+        self.step_inline(wheels, speakers, rng)
+    }
+
+    #[inline(always)]
+    fn step_inline(&mut self, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
         let (d0, h0) = self.displacement(0, wheels[0], rng);
         let (d1, h1) = self.displacement(1, wheels[1], rng);
         if self.phase == Phase::Two {

@@ -6,6 +6,9 @@ use rayon::prelude::*;
 
 use crate::config::Config;
 use crate::controller::{Controller, Genotype, Network};
+#[cfg(target_arch = "x86_64")]
+use crate::cpu::{self, Avx2, VectorPath};
+use crate::cpu::{Baseline, Isa};
 use crate::rng::{Stream, StreamKey};
 use crate::sim::sensors::SI;
 use crate::sim::{Environment, Phase, Side};
@@ -92,8 +95,41 @@ pub fn evaluate_group<C: Controller>(
     evaluate_group_with(config, controllers, key, order, &Intervention::NONE, trace)
 }
 
-/// [`evaluate_group`] under an intervention.
+/// [`evaluate_group`] under an intervention. Runs the AVX2 copy of the loop where the
+/// processor has it ([`crate::cpu`]); both copies give the same bits.
 pub fn evaluate_group_with<C: Controller>(
+    config: &Config,
+    controllers: &mut [C; 2],
+    key: StreamKey,
+    order: &[Environment],
+    intervention: &Intervention,
+    trace: Option<&mut Trace>,
+) -> Evaluation {
+    #[cfg(target_arch = "x86_64")]
+    if cpu::vector_path() == VectorPath::Avx2 {
+        // SAFETY: the processor has what `evaluate_avx2` is compiled for
+        return unsafe { evaluate_avx2(config, controllers, key, order, intervention, trace) };
+    }
+    evaluate_on::<C, Baseline>(config, controllers, key, order, intervention, trace)
+}
+
+/// The evaluation loop compiled for AVX2 and FMA (FMA is never used to fuse: Rust does not
+/// contract a * b + c, so the bits are the baseline's).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2,fma")]
+fn evaluate_avx2<C: Controller>(
+    config: &Config,
+    controllers: &mut [C; 2],
+    key: StreamKey,
+    order: &[Environment],
+    intervention: &Intervention,
+    trace: Option<&mut Trace>,
+) -> Evaluation {
+    evaluate_on::<C, Avx2>(config, controllers, key, order, intervention, trace)
+}
+
+#[inline(always)]
+fn evaluate_on<C: Controller, I: Isa>(
     config: &Config,
     controllers: &mut [C; 2],
     key: StreamKey,
@@ -124,13 +160,13 @@ pub fn evaluate_group_with<C: Controller>(
         let correct = env.rotation() == crate::sim::Rotation::Anticlockwise;
         let (mut phase_two_cycles, mut sc_correct) = (0u32, [0u32; 2]);
         let outcome = loop {
-            let mut readings = seq.sense();
+            let mut readings = seq.sense_with::<I>();
             for i in 0..2 {
                 if intervention.deaf[sides[i]] {
                     readings[i][SI] = 0.0;
                 }
             }
-            let mut actions = C::act_both(controllers, &readings, intervention.clamp_sc);
+            let mut actions = I::act_both(controllers, &readings, intervention.clamp_sc);
             for i in 0..2 {
                 actions[i].speaker &= !intervention.mute[sides[i]];
             }
@@ -150,9 +186,9 @@ pub fn evaluate_group_with<C: Controller>(
                     });
                     seq.step_recorded(readings, &wheels, speakers, brains, t)
                 }
-                None => seq.step(&wheels, speakers),
+                None => seq.step_with::<I>(&wheels, speakers),
             };
-            scorer.after_cycle(&seq, phase, [a0.sc, a1.sc]);
+            I::score_cycle(&mut scorer, &seq, phase, [a0.sc, a1.sc]);
             if let Some(o) = outcome {
                 break o;
             }
@@ -271,4 +307,92 @@ pub fn evaluate_population(
         .enumerate()
         .map(|(i, g)| evaluate_genotype(config, g, seed, generation, i as u64, order))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::GENOTYPE_LENGTH;
+
+    /// The first genotypes of the evolved population `duet bench` uses: they reach phase 2,
+    /// push the door and talk, so every part of the loop runs.
+    fn evolved(count: usize) -> Vec<Genotype> {
+        let raw = include_bytes!("../../../../python/acoustic_duet/data/bench_population.f64");
+        raw.chunks_exact(8 * GENOTYPE_LENGTH)
+            .take(count)
+            .map(|row| {
+                std::array::from_fn(|k| {
+                    f64::from_le_bytes(row[8 * k..8 * k + 8].try_into().unwrap())
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn both_compiled_copies_of_the_loop_give_the_same_bits() {
+        if !cpu::avx2_available() {
+            eprintln!("this processor has no AVX2: only the baseline copy can run here");
+            return;
+        }
+        let config = Config::default();
+        let order = generation_order(&config, 3, 5);
+        let deaf = Intervention {
+            deaf: [true, false],
+            clamp_sc: Some(true),
+            ..Intervention::NONE
+        };
+        let mut phase_two_cycles = 0;
+        for (n, genes) in evolved(12).iter().enumerate() {
+            let net = Network::from_genotype(genes, &config);
+            for intervention in [Intervention::NONE, deaf] {
+                let key = StreamKey::new(3, 5, n as u64, 0);
+                let mut traces = [Trace::default(), Trace::default()];
+                let [ta, tb] = &mut traces;
+                let base = evaluate_on::<_, Baseline>(
+                    &config,
+                    &mut [net, net],
+                    key,
+                    &order,
+                    &intervention,
+                    None,
+                );
+                let base_traced = evaluate_on::<_, Baseline>(
+                    &config,
+                    &mut [net, net],
+                    key,
+                    &order,
+                    &intervention,
+                    Some(ta),
+                );
+                // SAFETY: the processor has AVX2 and FMA (checked above)
+                let avx2 = unsafe {
+                    evaluate_avx2(&config, &mut [net, net], key, &order, &intervention, None)
+                };
+                let avx2_traced = unsafe {
+                    evaluate_avx2(
+                        &config,
+                        &mut [net, net],
+                        key,
+                        &order,
+                        &intervention,
+                        Some(tb),
+                    )
+                };
+                assert_eq!(
+                    base.fitness.to_bits(),
+                    avx2.fitness.to_bits(),
+                    "genotype {n}"
+                );
+                assert_eq!(base, avx2, "genotype {n}");
+                assert_eq!(base, base_traced);
+                assert_eq!(avx2, avx2_traced);
+                assert_eq!(traces[0], traces[1], "genotype {n}");
+                phase_two_cycles += base.trials.iter().map(|t| t.phase_two_cycles).sum::<u32>();
+            }
+        }
+        assert!(
+            phase_two_cycles > 10_000,
+            "the door was reached: {phase_two_cycles} phase-2 cycles"
+        );
+    }
 }

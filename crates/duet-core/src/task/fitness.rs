@@ -181,6 +181,18 @@ impl TrialScorer {
 
     /// Called after each cycle with the phase the robots acted in and their Sc outputs.
     pub fn after_cycle(&mut self, seq: &Sequence, phase_during: Phase, sc: [bool; 2]) {
+        self.after_cycle_inline(seq, phase_during, sc)
+    }
+
+    /// [`TrialScorer::after_cycle`] compiled for AVX2 (see [`crate::cpu`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx2,fma")]
+    pub(crate) fn after_cycle_avx2(&mut self, seq: &Sequence, phase_during: Phase, sc: [bool; 2]) {
+        self.after_cycle_inline(seq, phase_during, sc)
+    }
+
+    #[inline(always)]
+    fn after_cycle_inline(&mut self, seq: &Sequence, phase_during: Phase, sc: [bool; 2]) {
         let w = &seq.world;
         match phase_during {
             Phase::One => {

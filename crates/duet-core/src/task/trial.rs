@@ -91,6 +91,22 @@ impl TrialState {
 
     /// Applies the rules to the world as it stands after a step, and counts the cycle.
     pub fn after_step(&mut self, world: &mut World, rules: &TrialRules) -> Option<Outcome> {
+        self.after_step_inline(world, rules)
+    }
+
+    /// [`TrialState::after_step`] compiled for AVX2 (see [`crate::cpu`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx2,fma")]
+    pub(crate) fn after_step_avx2(
+        &mut self,
+        world: &mut World,
+        rules: &TrialRules,
+    ) -> Option<Outcome> {
+        self.after_step_inline(world, rules)
+    }
+
+    #[inline(always)]
+    fn after_step_inline(&mut self, world: &mut World, rules: &TrialRules) -> Option<Outcome> {
         debug_assert!(self.outcome.is_none(), "a finished trial is never stepped");
         self.cycle += 1;
         let outcome = if world.crashed(0) || world.crashed(1) {

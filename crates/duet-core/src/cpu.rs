@@ -1,0 +1,165 @@
+//! Which compiled copy of the evaluation loop runs. The crate builds for any x86-64 (or other)
+//! processor; on an x86-64 one with AVX2 and FMA it also holds a second copy of the loop,
+//! compiled for them, whose IR ray casts take four rays to a register. The processor is asked
+//! once, at the first evaluation. Both copies give the same bits, so results never depend on
+//! the machine; `DUET_SIMD=baseline` in the environment forces the portable copy, to compare.
+
+use std::sync::OnceLock;
+
+use crate::controller::{Action, Controller};
+use crate::rng::Stream;
+use crate::sim::sensors::Sensors;
+use crate::sim::{Phase, Readings, Wheels, World};
+use crate::task::fitness::TrialScorer;
+use crate::task::sequence::Sequence;
+use crate::task::trial::{Outcome, TrialRules, TrialState};
+
+/// The copy of the evaluation loop in use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VectorPath {
+    /// Compiled for the processor's AVX2 and FMA, found at run time.
+    Avx2,
+    /// The portable copy (SSE2 on x86-64).
+    Baseline,
+}
+
+impl VectorPath {
+    pub fn name(self) -> &'static str {
+        match self {
+            VectorPath::Avx2 => "avx2",
+            VectorPath::Baseline => "baseline",
+        }
+    }
+}
+
+/// The environment variable that can force the portable copy.
+pub const OVERRIDE_VARIABLE: &str = "DUET_SIMD";
+
+/// The copy this process uses: AVX2 where the processor has it, unless `DUET_SIMD=baseline`.
+pub fn vector_path() -> VectorPath {
+    static PATH: OnceLock<VectorPath> = OnceLock::new();
+    *PATH.get_or_init(|| {
+        let forced_baseline = std::env::var(OVERRIDE_VARIABLE).is_ok_and(|v| v == "baseline");
+        if !forced_baseline && avx2_available() {
+            VectorPath::Avx2
+        } else {
+            VectorPath::Baseline
+        }
+    })
+}
+
+/// Whether this processor has every feature the AVX2 copy is compiled for (see
+/// `task::evaluation::evaluate_avx2`).
+pub fn avx2_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        is_x86_feature_detected!("avx")
+            && is_x86_feature_detected!("avx2")
+            && is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// A compiled copy of the per-cycle code, chosen by type so that each copy is built once. The
+/// AVX2 copy is the evaluation loop compiled for AVX2 and FMA, calling the AVX2 twins of the
+/// functions the baseline loop calls (each twin inlines the same body). FMA is never used to
+/// fuse: Rust does not contract `a * b + c`, so every copy gives the baseline's bits.
+pub(crate) trait Isa {
+    fn read(sensors: &Sensors, world: &World, i: usize, rng: &mut Stream) -> Readings;
+    fn act_both<C: Controller>(
+        controllers: &mut [C; 2],
+        readings: &[Readings; 2],
+        clamp: Option<bool>,
+    ) -> [Action; 2];
+    fn move_world(world: &mut World, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream);
+    fn apply_rules(
+        trial: &mut TrialState,
+        world: &mut World,
+        rules: &TrialRules,
+    ) -> Option<Outcome>;
+    fn score_cycle(scorer: &mut TrialScorer, seq: &Sequence, phase: Phase, sc: [bool; 2]);
+}
+
+/// The portable copy.
+pub(crate) enum Baseline {}
+
+impl Isa for Baseline {
+    #[inline(always)]
+    fn read(sensors: &Sensors, world: &World, i: usize, rng: &mut Stream) -> Readings {
+        sensors.read(world, i, rng)
+    }
+    #[inline(always)]
+    fn act_both<C: Controller>(
+        controllers: &mut [C; 2],
+        readings: &[Readings; 2],
+        clamp: Option<bool>,
+    ) -> [Action; 2] {
+        C::act_both(controllers, readings, clamp)
+    }
+    #[inline(always)]
+    fn move_world(world: &mut World, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
+        world.step(wheels, speakers, rng)
+    }
+    #[inline(always)]
+    fn apply_rules(
+        trial: &mut TrialState,
+        world: &mut World,
+        rules: &TrialRules,
+    ) -> Option<Outcome> {
+        trial.after_step(world, rules)
+    }
+    #[inline(always)]
+    fn score_cycle(scorer: &mut TrialScorer, seq: &Sequence, phase: Phase, sc: [bool; 2]) {
+        scorer.after_cycle(seq, phase, sc)
+    }
+}
+
+/// The AVX2 copy. It may only be used in code reached after [`avx2_available`] said yes.
+#[cfg(target_arch = "x86_64")]
+pub(crate) enum Avx2 {}
+
+// SAFETY (every block below): `Avx2` is only used after `avx2_available`, so the processor has
+// the features its twins are compiled for.
+#[cfg(target_arch = "x86_64")]
+impl Isa for Avx2 {
+    #[inline(always)]
+    fn read(sensors: &Sensors, world: &World, i: usize, rng: &mut Stream) -> Readings {
+        unsafe { sensors.read_avx2(world, i, rng) }
+    }
+    #[inline(always)]
+    fn act_both<C: Controller>(
+        controllers: &mut [C; 2],
+        readings: &[Readings; 2],
+        clamp: Option<bool>,
+    ) -> [Action; 2] {
+        unsafe { act_both_avx2(controllers, readings, clamp) }
+    }
+    #[inline(always)]
+    fn move_world(world: &mut World, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
+        unsafe { world.step_avx2(wheels, speakers, rng) }
+    }
+    #[inline(always)]
+    fn apply_rules(
+        trial: &mut TrialState,
+        world: &mut World,
+        rules: &TrialRules,
+    ) -> Option<Outcome> {
+        unsafe { trial.after_step_avx2(world, rules) }
+    }
+    #[inline(always)]
+    fn score_cycle(scorer: &mut TrialScorer, seq: &Sequence, phase: Phase, sc: [bool; 2]) {
+        unsafe { scorer.after_cycle_avx2(seq, phase, sc) }
+    }
+}
+
+/// [`Controller::act_both`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2,fma")]
+fn act_both_avx2<C: Controller>(
+    controllers: &mut [C; 2],
+    readings: &[Readings; 2],
+    clamp: Option<bool>,
+) -> [Action; 2] {
+    C::act_both(controllers, readings, clamp)
+}
