@@ -1,49 +1,62 @@
 #!/usr/bin/env python3
-"""Compares the speed of two builds of the `generation` example on this shared machine.
+"""Compares the speed of builds of the `generation` example on this shared machine.
 
-    python scripts/compare-builds.py OLD_BINARY NEW_BINARY [ROUNDS] [GENERATIONS]
+    python scripts/compare-builds.py BUILD BUILD [BUILD ...] [ROUNDS] [GENERATIONS]
 
-Build each with `cargo build --release --example generation` and copy
-`target/release/examples/generation` aside. The two run alternately, one thread each, from
-the bench population; each round gives the ratio old/new of their seconds per generation, and
+A BUILD is a binary, optionally after VAR=VALUE settings in the same argument, for example
+"DUET_SIMD=baseline target/release/examples/generation". Build each with
+`cargo build --release --example generation` and copy `target/release/examples/generation`
+aside. The builds run in turn, one thread each, from the bench population, the order reversed
+every other round; each round gives the ratio first/this of their seconds per generation, and
 the median of those ratios is the verdict (neighbouring runs share the machine's load, so
-their ratio is steadier than either time). Both builds must print the same generations:
-a change that alters any result is reported and stops the comparison.
+their ratio is steadier than either time). Every build must print the same generations: a
+change that alters any result is reported and stops the comparison.
 """
 
 from __future__ import annotations
 
+import os
 import statistics
 import subprocess
 import sys
 
 
-def run(binary: str, generations: int) -> tuple[float, list[str]]:
-    out = subprocess.run([binary, str(generations), "1", "bench"], capture_output=True, text=True,
-                         check=True).stdout.strip().splitlines()
+def run(build: str, generations: int) -> tuple[float, list[str]]:
+    env, words = dict(os.environ), build.split()
+    while words and "=" in words[0]:
+        name, value = words.pop(0).split("=", 1)
+        env[name] = value
+    out = subprocess.run([*words, str(generations), "1", "bench"], capture_output=True, text=True,
+                         check=True, env=env).stdout.strip().splitlines()
     return float(out[-1].split()[0]), out[:-1]
 
 
 def main() -> int:
-    if len(sys.argv) < 3:
+    builds = [a for a in sys.argv[1:] if not a.isdigit()]
+    numbers = [int(a) for a in sys.argv[1:] if a.isdigit()]
+    if len(builds) < 2:
         print(__doc__.strip(), file=sys.stderr)
         return 2
-    old, new = sys.argv[1], sys.argv[2]
-    rounds = int(sys.argv[3]) if len(sys.argv) > 3 else 16
-    generations = int(sys.argv[4]) if len(sys.argv) > 4 else 5
-    ratios, best = [], [float("inf"), float("inf")]
+    rounds = numbers[0] if numbers else 16
+    generations = numbers[1] if len(numbers) > 1 else 5
+    times: list[list[float]] = [[] for _ in builds]
+    ratios: list[list[float]] = [[] for _ in builds]
+    reference = None
     for k in range(rounds):
-        order = [(0, old), (1, new)] if k % 2 == 0 else [(1, new), (0, old)]
-        times, lines = {}, {}
-        for i, binary in order:
-            times[i], lines[i] = run(binary, generations)
-            best[i] = min(best[i], times[i])
-        if lines[0] != lines[1]:
-            print("the two builds give different generations:", lines[0][:1], lines[1][:1], file=sys.stderr)
-            return 1
-        ratios.append(times[0] / times[1])
-    print(f"old {best[0]:.4f} s/generation, new {best[1]:.4f} (best of {rounds}); "
-          f"median old/new ratio {statistics.median(ratios):.3f}")
+        order = range(len(builds)) if k % 2 == 0 else reversed(range(len(builds)))
+        this_round = {}
+        for i in order:
+            this_round[i], lines = run(builds[i], generations)
+            reference = reference or lines
+            if lines != reference:
+                print(f"{builds[i]} gives different generations:", lines[:1], reference[:1], file=sys.stderr)
+                return 1
+            times[i].append(this_round[i])
+        for i in range(len(builds)):
+            ratios[i].append(this_round[0] / this_round[i])
+    for i, build in enumerate(builds):
+        print(f"{build}: best {min(times[i]):.4f} s/generation, median {statistics.median(times[i]):.4f}; "
+              f"median ratio first/this {statistics.median(ratios[i]):.3f} ({rounds} rounds)")
     return 0
 
 
