@@ -74,11 +74,13 @@ def test_local_and_ray_backends_give_identical_stores(tmp_path, ray_cluster):
                                                    ("noisier", 1, "finished"), ("noisier", 2, "finished")]
 
 
-def test_one_and_two_cores_give_identical_stores(tmp_path):
-    one, two = prepare(tmp_path, "one"), prepare(tmp_path, "two")
-    run_unfinished(one, cores=1)
-    run_unfinished(two, cores=2)
-    assert rows(one) == rows(two)
+def test_one_two_and_three_cores_give_identical_stores(tmp_path):
+    # with 2 or 3 cores the four runs step at once on one shared pool of threads
+    stores = [prepare(tmp_path, f"cores{cores}") for cores in (1, 2, 3)]
+    for cores, out in zip((1, 2, 3), stores):
+        run_unfinished(out, cores=cores)
+    assert len(rows(stores[0])) == 4 * 6
+    assert rows(stores[0]) == rows(stores[1]) == rows(stores[2])
 
 
 def test_a_killed_ray_worker_loses_nothing(tmp_path, ray_cluster):

@@ -47,11 +47,12 @@ def _timed(population: np.ndarray, config: Config, generations: int, threads: in
 
 def _timed_side_by_side(population: np.ndarray, config: Config, generations: int, runs: int) -> tuple[float, int]:
     """Wall seconds and total cycles of ``runs`` evolutions of ``generations`` generations each,
-    one thread apiece and all at once: how ``duet evolve`` uses the cores when there are at
-    least as many runs as cores (the step releases the GIL, so the threads truly overlap)."""
+    all at once from one Python thread apiece, sharing one pool of ``runs`` threads: how
+    ``duet evolve`` uses the cores when there are at least as many runs as cores (the step
+    releases the GIL, so the runs truly overlap)."""
     from . import _core
 
-    evos = [_core.Evolution(config.to_json(), 12345 + k, 1, 1000, population) for k in range(runs)]
+    evos = [_core.Evolution(config.to_json(), 12345 + k, runs, 1000, population) for k in range(runs)]
     cycles = [0] * runs
     start_line = threading.Barrier(runs + 1)
 

@@ -178,8 +178,10 @@ class _Driver:
 
 
 def _run_local(driver: _Driver, tasks: list[RunTask], cores: int) -> bool:
+    # every run steps on one shared pool of all the cores (the core's pools are per thread
+    # count), so when fewer runs than cores remain, the idle cores help the ones left
     workers = max(1, min(cores, len(tasks)))
-    threads = max(1, cores // workers)
+    threads = cores
     halt = threading.Event()
     pending: "queue.Queue[RunTask]" = queue.Queue()
     for t in tasks:

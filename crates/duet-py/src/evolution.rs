@@ -14,20 +14,31 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArray
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
 
 use crate::errors::IntoPyResult;
 use crate::simulation::parse_config;
 use crate::trace::{start_columns, trace_columns};
 
-pub fn pool(threads: usize) -> PyResult<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new()
+/// The process's pool of `threads` threads (0 = every core), made at the first call and shared
+/// by every later one: runs stepped at once from several Python threads then share the cores
+/// by work stealing, so when one run ends the others take its cores.
+pub fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    static POOLS: Mutex<BTreeMap<usize, Arc<rayon::ThreadPool>>> = Mutex::new(BTreeMap::new());
+    let mut pools = POOLS.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some(pool) = pools.get(&threads) {
+        return Ok(Arc::clone(pool));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| {
             pyo3::exceptions::PyRuntimeError::new_err(format!(
                 "cannot start {threads} threads: {e}"
             ))
-        })
+        })?;
+    Ok(Arc::clone(pools.entry(threads).or_insert(Arc::new(pool))))
 }
 
 fn genotypes(array: &PyReadonlyArray2<f64>) -> Result<Vec<Genotype>, Error> {
@@ -218,7 +229,7 @@ pub fn evaluate<'py>(
 #[pyclass(module = "acoustic_duet._core", name = "Evolution")]
 pub struct PyEvolution {
     evo: Evolution,
-    pool: rayon::ThreadPool,
+    pool: Arc<rayon::ThreadPool>,
 }
 
 fn stats_dict<'py>(py: Python<'py>, s: &GenerationStats) -> PyResult<Bound<'py, PyDict>> {
@@ -241,7 +252,8 @@ fn stats_dict<'py>(py: Python<'py>, s: &GenerationStats) -> PyResult<Bound<'py, 
 #[pymethods]
 impl PyEvolution {
     /// A new run (generation 0), or, with `generation` and `population`, one resumed from a
-    /// checkpoint. `threads` = 0 uses every core.
+    /// checkpoint. `threads` = 0 uses every core; runs asking for the same number share one
+    /// pool of threads.
     #[new]
     #[pyo3(signature = (config_json, seed, threads=0, generation=None, population=None))]
     fn new(
