@@ -9,7 +9,7 @@ use std::sync::OnceLock;
 use crate::controller::{Action, Controller};
 use crate::rng::Stream;
 use crate::sim::sensors::Sensors;
-use crate::sim::{Phase, Readings, Wheels, World};
+use crate::sim::{Phase, Pose, Readings, Wheels, World};
 use crate::task::fitness::TrialScorer;
 use crate::task::sequence::Sequence;
 use crate::task::trial::{Outcome, TrialRules, TrialState};
@@ -63,7 +63,8 @@ pub fn avx2_available() -> bool {
 
 /// A compiled copy of the per-cycle code, chosen by type so that each copy is built once. The
 /// AVX2 copy is the evaluation loop compiled for AVX2 and FMA, calling the AVX2 twins of the
-/// functions the baseline loop calls (each twin inlines the same body). FMA is never used to
+/// functions the baseline loop calls (each twin inlines the same body), with the controller's
+/// step and the robots' turn always inlined, which only the AVX2 copy gains from. FMA is never used to
 /// fuse: Rust does not contract `a * b + c`, so every copy gives the baseline's bits.
 pub(crate) trait Isa {
     fn read(sensors: &Sensors, world: &World, i: usize, rng: &mut Stream) -> Readings;
@@ -73,6 +74,7 @@ pub(crate) trait Isa {
         clamp: Option<bool>,
     ) -> [Action; 2];
     fn move_world(world: &mut World, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream);
+    fn turn_both(poses: &mut [Pose; 2], deltas: [f64; 2]);
     fn apply_rules(
         trial: &mut TrialState,
         world: &mut World,
@@ -100,6 +102,10 @@ impl Isa for Baseline {
     #[inline(always)]
     fn move_world(world: &mut World, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
         world.step(wheels, speakers, rng)
+    }
+    #[inline(always)]
+    fn turn_both(poses: &mut [Pose; 2], deltas: [f64; 2]) {
+        Pose::turn_both(poses, deltas)
     }
     #[inline(always)]
     fn apply_rules(
@@ -133,11 +139,16 @@ impl Isa for Avx2 {
         readings: &[Readings; 2],
         clamp: Option<bool>,
     ) -> [Action; 2] {
-        unsafe { act_both_avx2(controllers, readings, clamp) }
+        unsafe { C::act_both_avx2(controllers, readings, clamp) }
     }
     #[inline(always)]
     fn move_world(world: &mut World, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
         unsafe { world.step_avx2(wheels, speakers, rng) }
+    }
+    // only ever called from the body of `World::step_avx2`, so compiled for AVX2 there
+    #[inline(always)]
+    fn turn_both(poses: &mut [Pose; 2], deltas: [f64; 2]) {
+        Pose::turn_both_inline(poses, deltas)
     }
     #[inline(always)]
     fn apply_rules(
@@ -151,15 +162,4 @@ impl Isa for Avx2 {
     fn score_cycle(scorer: &mut TrialScorer, seq: &Sequence, phase: Phase, sc: [bool; 2]) {
         unsafe { scorer.after_cycle_avx2(seq, phase, sc) }
     }
-}
-
-/// [`Controller::act_both`] compiled for AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx,avx2,fma")]
-fn act_both_avx2<C: Controller>(
-    controllers: &mut [C; 2],
-    readings: &[Readings; 2],
-    clamp: Option<bool>,
-) -> [Action; 2] {
-    C::act_both(controllers, readings, clamp)
 }

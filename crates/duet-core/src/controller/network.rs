@@ -34,6 +34,24 @@ impl Network {
             sc,
         }
     }
+
+    /// Both robots' actions, MC and MM interleaved (see [`Controller::act_both`]).
+    #[inline(always)]
+    fn act_pair(nets: &mut [Self; 2], r: &[Readings; 2], clamp: Option<bool>) -> [Action; 2] {
+        let [a, b] = nets;
+        let out = Ctrnn::step_both(
+            [&mut a.mc, &mut b.mc],
+            [[r[0][FS], r[0][SI]], [r[1][FS], r[1][SI]]],
+        );
+        let [(inputs_a, sc_a), (inputs_b, sc_b)] = [0, 1].map(|i| mm_inputs(&r[i], out[i], clamp));
+        let wheels = Reactive::wheels_both([&a.mm, &b.mm], [&inputs_a, &inputs_b], a.max_speed);
+        let sc = [sc_a, sc_b];
+        [0, 1].map(|i| Action {
+            wheels: wheels[i],
+            speaker: out[i].speaker,
+            sc: sc[i],
+        })
+    }
 }
 
 /// MM's inputs: the five IR and two light readings, then Sc (clamped when asked).
@@ -62,22 +80,19 @@ impl Controller for Network {
         self.drive(r, out, clamp)
     }
 
-    // inlined so that the AVX2 copy of the evaluation loop (crate::cpu) compiles it for AVX2
-    #[inline(always)]
     fn act_both(nets: &mut [Self; 2], r: &[Readings; 2], clamp: Option<bool>) -> [Action; 2] {
-        let [a, b] = nets;
-        let out = Ctrnn::step_both(
-            [&mut a.mc, &mut b.mc],
-            [[r[0][FS], r[0][SI]], [r[1][FS], r[1][SI]]],
-        );
-        let [(inputs_a, sc_a), (inputs_b, sc_b)] = [0, 1].map(|i| mm_inputs(&r[i], out[i], clamp));
-        let wheels = Reactive::wheels_both([&a.mm, &b.mm], [&inputs_a, &inputs_b], a.max_speed);
-        let sc = [sc_a, sc_b];
-        [0, 1].map(|i| Action {
-            wheels: wheels[i],
-            speaker: out[i].speaker,
-            sc: sc[i],
-        })
+        Self::act_pair(nets, r, clamp)
+    }
+
+    // the body always inlined here; the portable copy runs faster leaving it to the compiler
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx2,fma")]
+    unsafe fn act_both_avx2(
+        nets: &mut [Self; 2],
+        r: &[Readings; 2],
+        clamp: Option<bool>,
+    ) -> [Action; 2] {
+        Self::act_pair(nets, r, clamp)
     }
 
     fn neurons(&self) -> [f64; 6] {

@@ -62,6 +62,7 @@ impl Door {
         }
     }
 
+    #[inline(always)]
     pub fn axis(&self, angle: f64) -> CentredSegment {
         CentredSegment::new(angle, self.half_length)
     }
@@ -116,6 +117,7 @@ impl Door {
     /// The door's angle after this cycle's pushes. It turns only when both robots press with
     /// the torque sign `rotation` allows, as far as the slower contact point goes, never past
     /// `max_angle` and never sweeping into a robot's body.
+    #[inline(always)]
     pub fn turned(
         &self,
         angle: f64,

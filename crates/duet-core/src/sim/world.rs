@@ -79,6 +79,7 @@ impl World {
         &self.door_axis
     }
 
+    #[inline(always)]
     pub fn set_door_angle(&mut self, angle: f64) {
         self.door_angle = angle;
         self.door_axis = self.door.axis(angle);
@@ -230,18 +231,18 @@ impl World {
 
     /// One cycle (MODEL 2.4): both displacements, then the door, then robot 0, then robot 1.
     pub fn step(&mut self, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
-        self.step_inline(wheels, speakers, rng)
+        self.step_inline::<Baseline>(wheels, speakers, rng)
     }
 
     /// [`World::step`] compiled for AVX2 (see [`crate::cpu`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx,avx2,fma")]
     pub(crate) fn step_avx2(&mut self, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
-        self.step_inline(wheels, speakers, rng)
+        self.step_inline::<crate::cpu::Avx2>(wheels, speakers, rng)
     }
 
     #[inline(always)]
-    fn step_inline(&mut self, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
+    fn step_inline<I: Isa>(&mut self, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
         let (d0, h0) = self.displacement(0, wheels[0], rng);
         let (d1, h1) = self.displacement(1, wheels[1], rng);
         if self.phase == Phase::Two {
@@ -262,7 +263,7 @@ impl World {
             self.poses[i].position = self.reachable(i, target);
         }
         // where a robot can go does not depend on either heading, so both turn afterwards
-        Pose::turn_both(&mut self.poses, [h0, h1]);
+        I::turn_both(&mut self.poses, [h0, h1]);
         self.speakers = speakers;
     }
 }

@@ -125,6 +125,7 @@ impl TrialState {
         outcome
     }
 
+    #[inline(always)]
     fn touched_both_arms(&mut self, world: &World) -> bool {
         let mut both = false;
         for i in 0..2 {
