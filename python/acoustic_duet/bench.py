@@ -1,9 +1,9 @@
 """``duet bench``: simulation speed on a fixed, seeded population of evolved genotypes.
 
 The population (``data/bench_population.f64``) is a paper-preset population after 1000
-generations: its trials run long (about 730 cycles), as in most of a real run, though a full
-experiment's average 775 to 870 cycles per run, so the projection is some 6% optimistic
-(docs/performance.md). A robot-cycle is one
+generations: its trials run long (about 730 cycles), as in most of a real run, though the
+paper experiment's runs average 630 to 870 cycles (755 over all ten), so the projection is
+some 4% optimistic (docs/performance.md). A robot-cycle is one
 robot's sensing, control and motion for one 0.1 s cycle; only cycles actually simulated are
 counted.
 """
