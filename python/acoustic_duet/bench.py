@@ -80,8 +80,8 @@ def evolve_peak_rss_mb(generations: int = 3) -> float:
 
 
 def run_bench(threads: int = 0, generations: int = 3, repeats: int = 3) -> dict:
-    """Speeds on 1 thread, on all threads within one run, and with one run per thread side by
-    side (as ``duet evolve`` runs the full experiment); each the median of ``repeats``
+    """Speeds on 1 thread, on all threads within one run, and with as many runs at once as
+    threads, sharing them (as ``duet evolve`` runs the full experiment); each the median of ``repeats``
     measurements taken in turn, so that a burst of load from another job moves none much.
     The projection uses the side-by-side rate, which is how the experiment's ten runs go."""
     from . import _core
@@ -104,8 +104,7 @@ def run_bench(threads: int = 0, generations: int = 3, repeats: int = 3) -> dict:
     tn, rate_n = rate(many)
     ts, rate_s = rate(apart)
     cycles = many[0][1]
-    # with one run per thread, each thread's generation takes ts / generations; together they
-    # complete `all_threads` generations in that time
+    # `all_threads` runs at once each complete `generations` generations in ts
     experiment_seconds_per_generation = ts / (generations * all_threads)
     return {
         "robot_cycles_per_second_1_thread": rate_1,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import sys
 
 import click
@@ -450,13 +449,12 @@ def bench(threads, generations, repeats, as_json) -> None:
     click.echo(f"projected 10 x 4800 run:       {r['projected_full_experiment_seconds'] / 60:.1f} min")
 
 
-SIMD_VARIABLE, SIMD_CHOICES = "DUET_SIMD", ("auto", "baseline")
-
-
 def main() -> None:
-    simd = os.environ.get(SIMD_VARIABLE, "auto")
-    if simd not in SIMD_CHOICES:
-        click.echo(f"Error: {SIMD_VARIABLE}={simd!r}: expected one of {', '.join(SIMD_CHOICES)}", err=True)
+    from . import _core
+
+    problem = _core.simd_setting_problem()
+    if problem:
+        click.echo(f"Error: {problem}", err=True)
         sys.exit(2)
     try:
         cli(standalone_mode=False)

@@ -35,12 +35,24 @@ impl VectorPath {
 /// The environment variable that can force the portable copy.
 pub const OVERRIDE_VARIABLE: &str = "DUET_SIMD";
 
-/// The copy this process uses: AVX2 where the processor has it, unless `DUET_SIMD=baseline`.
+/// Whether `DUET_SIMD` forces the portable copy (`baseline`; unset or `auto` do not), or a
+/// one-line complaint about a value it does not know.
+pub fn forced_baseline() -> Result<bool, String> {
+    match std::env::var(OVERRIDE_VARIABLE).as_deref() {
+        Err(_) | Ok("auto") => Ok(false),
+        Ok("baseline") => Ok(true),
+        Ok(other) => Err(format!(
+            "{OVERRIDE_VARIABLE}={other:?}: expected one of auto, baseline"
+        )),
+    }
+}
+
+/// The copy this process uses: AVX2 where the processor has it, unless `DUET_SIMD=baseline`
+/// (a value it does not know counts as `auto`; the command line refuses it first).
 pub fn vector_path() -> VectorPath {
     static PATH: OnceLock<VectorPath> = OnceLock::new();
     *PATH.get_or_init(|| {
-        let forced_baseline = std::env::var(OVERRIDE_VARIABLE).is_ok_and(|v| v == "baseline");
-        if !forced_baseline && avx2_available() {
+        if !forced_baseline().unwrap_or(false) && avx2_available() {
             VectorPath::Avx2
         } else {
             VectorPath::Baseline

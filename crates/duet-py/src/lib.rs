@@ -13,13 +13,19 @@ use pyo3::types::PyDict;
 
 use crate::errors::IntoPyResult;
 
-/// The paper preset as JSON.
 /// "avx2" or "baseline": the compiled copy of the evaluation loop this process runs.
 #[pyfunction]
 fn vector_path() -> &'static str {
     duet_core::cpu::vector_path().name()
 }
 
+/// What is wrong with the DUET_SIMD setting, if anything.
+#[pyfunction]
+fn simd_setting_problem() -> Option<String> {
+    duet_core::cpu::forced_baseline().err()
+}
+
+/// The paper preset as JSON.
 #[pyfunction]
 fn default_config_json() -> String {
     Config::default().to_json()
@@ -137,6 +143,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evolution::trace_sequence, m)?)?;
     m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(vector_path, m)?)?;
+    m.add_function(wrap_pyfunction!(simd_setting_problem, m)?)?;
     m.add_function(wrap_pyfunction!(resolve_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(config_schema, m)?)?;
     m.add_function(wrap_pyfunction!(run_scripted, m)?)?;

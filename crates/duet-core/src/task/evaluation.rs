@@ -113,8 +113,7 @@ pub fn evaluate_group_with<C: Controller>(
     evaluate_on::<C, Baseline>(config, controllers, key, order, intervention, trace)
 }
 
-/// The evaluation loop compiled for AVX2 and FMA (FMA is never used to fuse: Rust does not
-/// contract a * b + c, so the bits are the baseline's).
+/// The evaluation loop compiled for AVX2 and FMA, with the baseline's bits ([`crate::cpu`]).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx,avx2,fma")]
 fn evaluate_avx2<C: Controller>(
@@ -346,38 +345,19 @@ mod tests {
             let net = Network::from_genotype(genes, &config);
             for intervention in [Intervention::NONE, deaf] {
                 let key = StreamKey::new(3, 5, n as u64, 0);
+                let run = |avx2: bool, trace: Option<&mut Trace>| {
+                    let nets = &mut [net, net];
+                    if avx2 {
+                        // SAFETY: the processor has AVX2 and FMA (checked above)
+                        unsafe { evaluate_avx2(&config, nets, key, &order, &intervention, trace) }
+                    } else {
+                        evaluate_on::<_, Baseline>(&config, nets, key, &order, &intervention, trace)
+                    }
+                };
                 let mut traces = [Trace::default(), Trace::default()];
                 let [ta, tb] = &mut traces;
-                let base = evaluate_on::<_, Baseline>(
-                    &config,
-                    &mut [net, net],
-                    key,
-                    &order,
-                    &intervention,
-                    None,
-                );
-                let base_traced = evaluate_on::<_, Baseline>(
-                    &config,
-                    &mut [net, net],
-                    key,
-                    &order,
-                    &intervention,
-                    Some(ta),
-                );
-                // SAFETY: the processor has AVX2 and FMA (checked above)
-                let avx2 = unsafe {
-                    evaluate_avx2(&config, &mut [net, net], key, &order, &intervention, None)
-                };
-                let avx2_traced = unsafe {
-                    evaluate_avx2(
-                        &config,
-                        &mut [net, net],
-                        key,
-                        &order,
-                        &intervention,
-                        Some(tb),
-                    )
-                };
+                let (base, base_traced) = (run(false, None), run(false, Some(ta)));
+                let (avx2, avx2_traced) = (run(true, None), run(true, Some(tb)));
                 assert_eq!(
                     base.fitness.to_bits(),
                     avx2.fitness.to_bits(),
