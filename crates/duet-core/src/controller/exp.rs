@@ -374,6 +374,68 @@ pub(crate) mod sse2 {
     }
 }
 
+/// [`exp_lane`] on four lanes, for code compiled for AVX2 only (see [`crate::cpu`]): the same
+/// operations as [`sse2::exp_lanes`] on twice the lanes.
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx2 {
+    use super::{INV_STEP, ROUND, STEP_HI, STEP_LO, TWO_POW};
+    use std::arch::x86_64::*;
+
+    /// [`super::exp`] of four lanes, which must lie in [-700, 700].
+    ///
+    /// # Safety
+    /// Needs AVX2, and must be inlined into code compiled for it.
+    #[inline(always)]
+    pub unsafe fn exp_quad(x: __m256d) -> __m256d {
+        let v = |c: f64| _mm256_set1_pd(c);
+        let round = v(ROUND);
+        let shifted = _mm256_add_pd(_mm256_mul_pd(x, v(INV_STEP)), round);
+        let kf = _mm256_sub_pd(shifted, round);
+        let k = _mm256_sub_epi64(_mm256_castpd_si256(shifted), _mm256_castpd_si256(round));
+        let r = _mm256_sub_pd(
+            _mm256_sub_pd(x, _mm256_mul_pd(kf, v(STEP_HI))),
+            _mm256_mul_pd(kf, v(STEP_LO)),
+        );
+        let q = _mm256_mul_pd(r, v(1.0 / 24.0));
+        let q = _mm256_mul_pd(r, _mm256_add_pd(v(1.0 / 6.0), q));
+        let q = _mm256_mul_pd(r, _mm256_add_pd(v(0.5), q));
+        let q = _mm256_mul_pd(r, _mm256_add_pd(v(1.0), q));
+        // four scalar look-ups: cheaper here than a gather
+        let (low, high) = (_mm256_castsi256_si128(k), _mm256_extracti128_si256::<1>(k));
+        let entry = |k: i64| TWO_POW[k as usize & 255] as i64;
+        let t = _mm256_castsi256_pd(_mm256_set_epi64x(
+            entry(_mm_extract_epi64::<1>(high)),
+            entry(_mm_cvtsi128_si64(high)),
+            entry(_mm_extract_epi64::<1>(low)),
+            entry(_mm_cvtsi128_si64(low)),
+        ));
+        let scaled = _mm256_add_pd(t, _mm256_mul_pd(t, q));
+        let exponent = _mm256_and_si256(
+            _mm256_slli_epi64::<44>(k),
+            _mm256_set1_epi64x(0xfff0_0000_0000_0000u64 as i64),
+        );
+        _mm256_castsi256_pd(_mm256_add_epi64(_mm256_castpd_si256(scaled), exponent))
+    }
+
+    /// [`super::exp`] of four lanes of any value: the rare lanes beyond +-700 (or NaN) are
+    /// redone one by one, as [`super::exp_each`] does.
+    ///
+    /// # Safety
+    /// As [`exp_quad`].
+    #[inline(always)]
+    pub unsafe fn exp_quad_checked(x: __m256d) -> __m256d {
+        let magnitude = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
+        let in_range = _mm256_cmp_pd::<_CMP_LE_OQ>(magnitude, _mm256_set1_pd(700.0));
+        if _mm256_movemask_pd(in_range) == 0b1111 {
+            return exp_quad(x);
+        }
+        let mut lanes = [0.0; 4];
+        _mm256_storeu_pd(lanes.as_mut_ptr(), x);
+        let e = lanes.map(super::exp);
+        _mm256_loadu_pd(e.as_ptr())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::{exp, exp_each};
@@ -392,6 +454,38 @@ mod tests {
             }
         }
         let mixed = exp_each([1.0, 1000.0, -1000.0, f64::NAN]);
+        assert_eq!(&mixed[..3], &[exp(1.0), f64::INFINITY, 0.0]);
+        assert!(mixed[3].is_nan());
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn four_lanes_give_the_bits_of_one() {
+        if !crate::cpu::avx2_available() {
+            eprintln!("this processor has no AVX2: the four-lane exponential is not checked");
+            return;
+        }
+        #[target_feature(enable = "avx,avx2,fma")]
+        unsafe fn quad(x: [f64; 4]) -> [f64; 4] {
+            use std::arch::x86_64::*;
+            let mut out = [0.0; 4];
+            let e = super::avx2::exp_quad_checked(_mm256_loadu_pd(x.as_ptr()));
+            _mm256_storeu_pd(out.as_mut_ptr(), e);
+            out
+        }
+        for i in -70_000..=70_000 {
+            let x = [
+                i as f64 * 0.01 + 0.000_123_4,
+                -(i as f64) * 0.0037,
+                i as f64 * 1e-7,
+                i as f64 * 0.0105 - 0.5,
+            ];
+            // SAFETY: the processor has AVX2
+            let four = unsafe { quad(x) };
+            assert_eq!(four.map(f64::to_bits), x.map(|v| exp(v).to_bits()), "{x:?}");
+        }
+        // SAFETY: as above
+        let mixed = unsafe { quad([1.0, 1000.0, -1000.0, f64::NAN]) };
         assert_eq!(&mixed[..3], &[exp(1.0), f64::INFINITY, 0.0]);
         assert!(mixed[3].is_nan());
     }

@@ -35,16 +35,37 @@ impl Network {
         }
     }
 
-    /// Both robots' actions, MC and MM interleaved (see [`Controller::act_both`]).
+    /// Both robots' actions, MC and MM interleaved (see [`Controller::act_both`]); with `AVX`,
+    /// in AVX registers, which only code compiled for AVX2 may ask for.
     #[inline(always)]
-    fn act_pair(nets: &mut [Self; 2], r: &[Readings; 2], clamp: Option<bool>) -> [Action; 2] {
+    fn act_pair<const AVX: bool>(
+        nets: &mut [Self; 2],
+        r: &[Readings; 2],
+        clamp: Option<bool>,
+    ) -> [Action; 2] {
         let [a, b] = nets;
-        let out = Ctrnn::step_both(
-            [&mut a.mc, &mut b.mc],
-            [[r[0][FS], r[0][SI]], [r[1][FS], r[1][SI]]],
-        );
+        let mc = [&mut a.mc, &mut b.mc];
+        let sensed = [[r[0][FS], r[0][SI]], [r[1][FS], r[1][SI]]];
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `AVX` is asked for only by `act_both_avx2`, compiled for AVX2
+        let out = if AVX {
+            unsafe { Ctrnn::step_both_avx2(mc, sensed) }
+        } else {
+            Ctrnn::step_both(mc, sensed)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let out = Ctrnn::step_both(mc, sensed);
         let [(inputs_a, sc_a), (inputs_b, sc_b)] = [0, 1].map(|i| mm_inputs(&r[i], out[i], clamp));
-        let wheels = Reactive::wheels_both([&a.mm, &b.mm], [&inputs_a, &inputs_b], a.max_speed);
+        let (mm, inputs) = ([&a.mm, &b.mm], [&inputs_a, &inputs_b]);
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above
+        let wheels = if AVX {
+            unsafe { Reactive::wheels_both_avx2(mm, inputs, a.max_speed) }
+        } else {
+            Reactive::wheels_both(mm, inputs, a.max_speed)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let wheels = Reactive::wheels_both(mm, inputs, a.max_speed);
         let sc = [sc_a, sc_b];
         [0, 1].map(|i| Action {
             wheels: wheels[i],
@@ -81,7 +102,7 @@ impl Controller for Network {
     }
 
     fn act_both(nets: &mut [Self; 2], r: &[Readings; 2], clamp: Option<bool>) -> [Action; 2] {
-        Self::act_pair(nets, r, clamp)
+        Self::act_pair::<false>(nets, r, clamp)
     }
 
     // the body always inlined here; the portable copy runs faster leaving it to the compiler
@@ -92,7 +113,7 @@ impl Controller for Network {
         r: &[Readings; 2],
         clamp: Option<bool>,
     ) -> [Action; 2] {
-        Self::act_pair(nets, r, clamp)
+        Self::act_pair::<true>(nets, r, clamp)
     }
 
     fn neurons(&self) -> [f64; 6] {

@@ -70,6 +70,44 @@ impl Reactive {
         inputs: [&[f64; INPUTS]; 2],
         max_speed: f64,
     ) -> [[f64; 2]; 2] {
+        let y = Self::potentials_both(nets, inputs);
+        let e = exp_each([-y[0][0], -y[0][1], -y[1][0], -y[1][1]]);
+        [
+            [speed(e[0], max_speed), speed(e[1], max_speed)],
+            [speed(e[2], max_speed), speed(e[3], max_speed)],
+        ]
+    }
+
+    /// [`Reactive::wheels_both`] with the four motor neurons' sigmoids in one AVX register.
+    ///
+    /// # Safety
+    /// Needs AVX2, and must be inlined into code compiled for it (see [`crate::cpu`]).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub(crate) unsafe fn wheels_both_avx2(
+        nets: [&Reactive; 2],
+        inputs: [&[f64; INPUTS]; 2],
+        max_speed: f64,
+    ) -> [[f64; 2]; 2] {
+        use crate::controller::exp::avx2::exp_quad_checked;
+        use std::arch::x86_64::*;
+        let y = Self::potentials_both(nets, inputs);
+        let minus = _mm256_xor_pd(_mm256_loadu_pd(y.as_ptr().cast()), _mm256_set1_pd(-0.0));
+        let one = _mm256_set1_pd(1.0);
+        let firing = _mm256_div_pd(one, _mm256_add_pd(one, exp_quad_checked(minus)));
+        // the operations of `speed`, lane by lane
+        let speeds = _mm256_sub_pd(
+            _mm256_mul_pd(_mm256_set1_pd(2.0 * max_speed), firing),
+            _mm256_set1_pd(max_speed),
+        );
+        let mut out = [[0.0; 2]; 2];
+        _mm256_storeu_pd(out.as_mut_ptr().cast(), speeds);
+        out
+    }
+
+    /// Both networks' motor potentials y_k.
+    #[inline(always)]
+    fn potentials_both(nets: [&Reactive; 2], inputs: [&[f64; INPUTS]; 2]) -> [[f64; 2]; 2] {
         let mut y = [nets[0].base, nets[1].base];
         let (p0, p1) = (&nets[0].params, &nets[1].params);
         for k in 0..INPUTS - 1 {
@@ -87,11 +125,7 @@ impl Reactive {
         let sc = INPUTS - 1;
         nets[0].add_input(&mut y[0], sc, inputs[0][sc]);
         nets[1].add_input(&mut y[1], sc, inputs[1][sc]);
-        let e = exp_each([-y[0][0], -y[0][1], -y[1][0], -y[1][1]]);
-        [
-            [speed(e[0], max_speed), speed(e[1], max_speed)],
-            [speed(e[2], max_speed), speed(e[3], max_speed)],
-        ]
+        y
     }
 
     /// Input k's share of the motor potentials, beyond what `base` holds for it at 0.
@@ -196,10 +230,17 @@ mod tests {
             let (ia, ib): ([f64; INPUTS], [f64; INPUTS]) = (input(1), input(3));
             let together = Reactive::wheels_both([&a, &b], [&ia, &ib], 6.5);
             let apart = [a.wheels(&ia, 6.5), b.wheels(&ib, 6.5)];
-            assert_eq!(
-                together.map(|w| w.map(f64::to_bits)),
-                apart.map(|w| w.map(f64::to_bits))
-            );
+            let bits = |w: [[f64; 2]; 2]| w.map(|w| w.map(f64::to_bits));
+            assert_eq!(bits(together), bits(apart));
+            #[cfg(target_arch = "x86_64")]
+            if crate::cpu::avx2_available() {
+                #[target_feature(enable = "avx,avx2,fma")]
+                unsafe fn avx(n: [&Reactive; 2], i: [&[f64; INPUTS]; 2]) -> [[f64; 2]; 2] {
+                    Reactive::wheels_both_avx2(n, i, 6.5)
+                }
+                // SAFETY: the processor has AVX2
+                assert_eq!(bits(unsafe { avx([&a, &b], [&ia, &ib]) }), bits(apart));
+            }
         }
     }
 
