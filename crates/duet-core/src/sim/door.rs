@@ -92,6 +92,7 @@ impl Door {
     }
 
     /// How a robot at `p` commanding `displacement` presses on the bar, if it does (MODEL 2.4).
+    #[inline(always)]
     fn press(&self, axis: &CentredSegment, p: Vec2, displacement: Vec2) -> Option<Press> {
         if self.clearly_apart(axis, p) {
             return None;
@@ -127,8 +128,12 @@ impl Door {
         displacements: [Vec2; 2],
     ) -> f64 {
         let sign = rotation.sign();
-        let presses = [0, 1].map(|i| self.press(axis, centres[i], displacements[i]));
-        let (Some(a), Some(b)) = (presses[0], presses[1]) else {
+        // written out: `map` over the pair went through an out-of-line, portable `try_map`
+        let presses = (
+            self.press(axis, centres[0], displacements[0]),
+            self.press(axis, centres[1], displacements[1]),
+        );
+        let (Some(a), Some(b)) = presses else {
             return angle;
         };
         if a.torque_sign != sign || b.torque_sign != sign || angle * sign >= self.max_angle {
