@@ -79,7 +79,8 @@ pub fn avx2_available() -> bool {
 /// step and the robots' turn always inlined, which only the AVX2 copy gains from. FMA is never used to
 /// fuse: Rust does not contract `a * b + c`, so every copy gives the baseline's bits.
 pub(crate) trait Isa {
-    fn read(sensors: &Sensors, world: &World, i: usize, rng: &mut Stream) -> Readings;
+    /// Both robots' readings, robot 0's first.
+    fn read_both(sensors: &Sensors, world: &World, rng: &mut Stream) -> [Readings; 2];
     fn act_both<C: Controller>(
         controllers: &mut [C; 2],
         readings: &[Readings; 2],
@@ -100,8 +101,9 @@ pub(crate) enum Baseline {}
 
 impl Isa for Baseline {
     #[inline(always)]
-    fn read(sensors: &Sensors, world: &World, i: usize, rng: &mut Stream) -> Readings {
-        sensors.read(world, i, rng)
+    fn read_both(sensors: &Sensors, world: &World, rng: &mut Stream) -> [Readings; 2] {
+        let first = sensors.read(world, 0, rng);
+        [first, sensors.read(world, 1, rng)]
     }
     #[inline(always)]
     fn act_both<C: Controller>(
@@ -142,8 +144,8 @@ pub(crate) enum Avx2 {}
 #[cfg(target_arch = "x86_64")]
 impl Isa for Avx2 {
     #[inline(always)]
-    fn read(sensors: &Sensors, world: &World, i: usize, rng: &mut Stream) -> Readings {
-        unsafe { sensors.read_avx2(world, i, rng) }
+    fn read_both(sensors: &Sensors, world: &World, rng: &mut Stream) -> [Readings; 2] {
+        unsafe { sensors.read_both_avx2(world, rng) }
     }
     #[inline(always)]
     fn act_both<C: Controller>(

@@ -79,7 +79,7 @@ impl Sensors {
     /// Distance from the centre to what each IR ray meets first for heading `h`, or
     /// `scene.reach` when nothing is nearer: ray by ray, or with `FOUR_LANES` IR1..IR4 in one
     /// AVX register through the same formula (only in code compiled for AVX: see
-    /// [`Sensors::read_avx2`]).
+    /// [`Sensors::read_both_avx2`]).
     #[inline(always)]
     fn ray_distances<const FOUR_LANES: bool>(&self, scene: &RayScene, h: Vec2) -> [f64; 5] {
         let single = |k: usize| {
@@ -104,12 +104,15 @@ impl Sensors {
         self.read_with::<false>(world, i, rng)
     }
 
-    /// [`Sensors::read`] compiled for AVX2, its first four rays cast in one register; the same
-    /// bits. Callers must have checked [`crate::cpu::avx2_available`].
+    /// Both robots' readings, robot 0's first as [`Sensors::read`] takes them, compiled for
+    /// AVX2 with each robot's first four rays cast in one register; the same bits. In one
+    /// function, the second robot's casts overlap the first's noise draws. Callers must have
+    /// checked [`crate::cpu::avx2_available`].
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx,avx2,fma")]
-    pub(crate) fn read_avx2(&self, world: &World, i: usize, rng: &mut Stream) -> Readings {
-        self.read_with::<true>(world, i, rng)
+    pub(crate) fn read_both_avx2(&self, world: &World, rng: &mut Stream) -> [Readings; 2] {
+        let first = self.read_with::<true>(world, 0, rng);
+        [first, self.read_with::<true>(world, 1, rng)]
     }
 
     #[inline(always)]

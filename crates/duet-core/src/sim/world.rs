@@ -104,10 +104,7 @@ impl World {
     /// [`World::sense`] through one compiled copy of the sensing code.
     #[inline(always)]
     pub(crate) fn sense_with<I: Isa>(&self, rng: &mut Stream) -> [Readings; 2] {
-        [
-            I::read(&self.sensors, self, 0, rng),
-            I::read(&self.sensors, self, 1, rng),
-        ]
+        I::read_both(&self.sensors, self, rng)
     }
 
     /// Whether robot `i` touches a wall (MODEL 5.4).
