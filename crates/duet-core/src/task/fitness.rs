@@ -233,6 +233,12 @@ impl TrialScorer {
                             self.phase_two_dmin[i] = d;
                         }
                     }
+                    // on its own side a robot's goal distance is above 0, so until the door
+                    // has opened far enough it is not needed there
+                    let own_side = w.poses[i].position.y * self.start_sides[i].other().sign() < 0.0;
+                    if own_side && self.beyond_g0.is_none() {
+                        continue;
+                    }
                     let g = self.goal(w, i);
                     self.reached_goal[i] |= g == 0.0;
                     if self.beyond_g0.is_some() && g < self.beyond_gmin[i] {
