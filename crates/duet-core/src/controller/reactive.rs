@@ -91,7 +91,7 @@ impl Reactive {
     ) -> [[f64; 2]; 2] {
         use crate::controller::exp::avx2::exp_quad_checked;
         use std::arch::x86_64::*;
-        let y = Self::potentials_both(nets, inputs);
+        let y = Self::potentials_both_avx2(nets, inputs);
         let minus = _mm256_xor_pd(_mm256_loadu_pd(y.as_ptr().cast()), _mm256_set1_pd(-0.0));
         let one = _mm256_set1_pd(1.0);
         let firing = _mm256_div_pd(one, _mm256_add_pd(one, exp_quad_checked(minus)));
@@ -128,6 +128,48 @@ impl Reactive {
         y
     }
 
+    /// [`Reactive::potentials_both`] with the four potentials in one AVX register, each
+    /// lane's sums in the same order.
+    ///
+    /// # Safety
+    /// As [`Reactive::wheels_both_avx2`].
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn potentials_both_avx2(
+        nets: [&Reactive; 2],
+        inputs: [&[f64; INPUTS]; 2],
+    ) -> [[f64; 2]; 2] {
+        use std::arch::x86_64::*;
+        let (p0, p1) = (&nets[0].params, &nets[1].params);
+        let pair = |a: f64, b: f64| _mm_set_pd(b, a);
+        let (gain, bias) = (pair(p0.gain, p1.gain), pair(p0.bias, p1.bias));
+        let at_zero = pair(nets[0].firing_at_zero, nets[1].firing_at_zero);
+        let one = _mm_set1_pd(1.0);
+        // lanes: robot 0's left and right motor, then robot 1's
+        let mut y = _mm256_loadu2_m128d(nets[1].base.as_ptr(), nets[0].base.as_ptr());
+        for k in 0..INPUTS - 1 {
+            let (i0, i1) = (inputs[0][k], inputs[1][k]);
+            if i0 != 0.0 || i1 != 0.0 {
+                let minus = _mm_xor_pd(
+                    _mm_add_pd(_mm_mul_pd(gain, pair(i0, i1)), bias),
+                    _mm_set1_pd(-0.0),
+                );
+                let firing = _mm_div_pd(one, _mm_add_pd(one, avx2::exp_pair_checked(minus)));
+                let change = _mm_sub_pd(firing, at_zero);
+                let each_motor =
+                    _mm256_permute4x64_pd::<0b01_01_00_00>(_mm256_castpd128_pd256(change));
+                let w = _mm256_loadu2_m128d(p1.weights[k].as_ptr(), p0.weights[k].as_ptr());
+                y = _mm256_add_pd(y, _mm256_mul_pd(w, each_motor));
+            }
+        }
+        let mut out = [[0.0; 2]; 2];
+        _mm256_storeu_pd(out.as_mut_ptr().cast(), y);
+        let sc = INPUTS - 1;
+        nets[0].add_input(&mut out[0], sc, inputs[0][sc]);
+        nets[1].add_input(&mut out[1], sc, inputs[1][sc]);
+        out
+    }
+
     /// Input k's share of the motor potentials, beyond what `base` holds for it at 0.
     #[inline(always)]
     fn add_input(&self, y: &mut [f64; 2], k: usize, input: f64) {
@@ -140,6 +182,29 @@ impl Reactive {
             };
             accumulate(y, p.weights[k], firing - self.firing_at_zero);
         }
+    }
+}
+
+/// Pieces of MM for code compiled for AVX2 only.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use crate::controller::exp::{exp, sse2::exp_lanes};
+    use std::arch::x86_64::*;
+
+    /// [`crate::controller::exp::exp_each`] of two lanes.
+    ///
+    /// # Safety
+    /// Needs SSE2 only; inlined into code compiled for AVX2.
+    #[inline(always)]
+    pub unsafe fn exp_pair_checked(x: __m128d) -> __m128d {
+        let magnitude = _mm_andnot_pd(_mm_set1_pd(-0.0), x);
+        if _mm_movemask_pd(_mm_cmple_pd(magnitude, _mm_set1_pd(700.0))) == 3 {
+            return exp_lanes(x);
+        }
+        let mut lanes = [0.0; 2];
+        _mm_storeu_pd(lanes.as_mut_ptr(), x);
+        let e = lanes.map(exp);
+        _mm_loadu_pd(e.as_ptr())
     }
 }
 
@@ -218,8 +283,14 @@ mod tests {
             }
             p
         };
-        let (a, b) = (Reactive::new(params(0.5)), Reactive::new(params(1.7)));
-        for t in 0..100 {
+        // a gain this large takes some sigmoids' arguments beyond the exponential's table
+        let steep = ReactiveParams {
+            gain: 900.0,
+            ..params(1.1)
+        };
+        let pairs = [(params(0.5), params(1.7)), (steep, params(0.2))];
+        for (t, (pa, pb)) in (0..200).zip(pairs.iter().cycle()) {
+            let (a, b) = (Reactive::new(*pa), Reactive::new(*pb));
             let input = |s: usize| {
                 std::array::from_fn(|j| match (t + j * s) % 4 {
                     0 => 0.0,
