@@ -1,6 +1,7 @@
 //! Which compiled copy of the evaluation loop runs. The crate builds for any x86-64 (or other)
 //! processor; on an x86-64 one with AVX2 and FMA it also holds a second copy of the loop,
-//! compiled for them, whose IR ray casts take four rays to a register. The processor is asked
+//! compiled for them, whose IR ray casts take four rays to a register and whose networks run
+//! in AVX registers. The processor is asked
 //! once, at the first evaluation. Both copies give the same bits, so results never depend on
 //! the machine; `DUET_SIMD=baseline` in the environment forces the portable copy, to compare.
 
@@ -76,8 +77,8 @@ pub fn avx2_available() -> bool {
 /// A compiled copy of the per-cycle code, chosen by type so that each copy is built once. The
 /// AVX2 copy is the evaluation loop compiled for AVX2 and FMA, calling the AVX2 twins of the
 /// functions the baseline loop calls (each twin inlines the same body), with the controller's
-/// step and the robots' turn always inlined, which only the AVX2 copy gains from. FMA is never used to
-/// fuse: Rust does not contract `a * b + c`, so every copy gives the baseline's bits.
+/// step and the robots' turn always inlined, which only the AVX2 copy gains from. FMA is never
+/// used to fuse: Rust does not contract `a * b + c`, so every copy gives the baseline's bits.
 pub(crate) trait Isa {
     /// Both robots' readings, robot 0's first.
     fn read_both(sensors: &Sensors, world: &World, rng: &mut Stream) -> [Readings; 2];

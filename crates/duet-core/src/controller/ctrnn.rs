@@ -133,10 +133,7 @@ impl Ctrnn {
         let [a, b] = nets;
         avx2::euler_both(a, b, inputs);
         avx2::refresh_firing_both(a, b);
-        [a, b].map(|n| CtrnnOutput {
-            speaker: n.y[4] + n.params.bias[4] >= 0.0,
-            sc: n.y[5] + n.params.bias[5] >= 0.0,
-        })
+        [a.outputs(), b.outputs()]
     }
 
     /// One Euler step (MODEL 4.1) from the firing of the current potentials.
@@ -151,10 +148,16 @@ impl Ctrnn {
         };
         #[cfg(not(target_arch = "x86_64"))]
         euler(&mut self.y, &input, &self.firing, &p.weights, &self.rate);
-        // sigma(x) >= 0.5 exactly when x >= 0
+        self.outputs()
+    }
+
+    /// The speaker and Sc of the current potentials: sigma(x) >= 0.5 exactly when x >= 0.
+    #[inline(always)]
+    fn outputs(&self) -> CtrnnOutput {
+        let bias = &self.params.bias;
         CtrnnOutput {
-            speaker: self.y[4] + p.bias[4] >= 0.0,
-            sc: self.y[5] + p.bias[5] >= 0.0,
+            speaker: self.y[4] + bias[4] >= 0.0,
+            sc: self.y[5] + bias[5] >= 0.0,
         }
     }
 }
@@ -188,7 +191,7 @@ fn euler(
 #[cfg(target_arch = "x86_64")]
 mod sse2 {
     use super::NEURONS;
-    use crate::controller::exp::{exp, sse2::exp_lanes};
+    use crate::controller::exp::sse2::sigmoid_pair;
     use std::arch::x86_64::*;
 
     #[inline(always)]
@@ -203,20 +206,9 @@ mod sse2 {
     /// Needs SSE2 only.
     #[inline(always)]
     pub unsafe fn firing(y: &[f64; NEURONS], bias: &[f64; NEURONS]) -> [f64; NEURONS] {
-        let one = _mm_set1_pd(1.0);
         let mut out = [0.0; NEURONS];
         for k in 0..NEURONS / 2 {
-            let minus = _mm_xor_pd(_mm_add_pd(pair(y, k), pair(bias, k)), _mm_set1_pd(-0.0));
-            let magnitude = _mm_andnot_pd(_mm_set1_pd(-0.0), minus);
-            let e = if _mm_movemask_pd(_mm_cmple_pd(magnitude, _mm_set1_pd(700.0))) == 3 {
-                exp_lanes(minus)
-            } else {
-                let mut lanes = [0.0; 2];
-                _mm_storeu_pd(lanes.as_mut_ptr(), minus);
-                let e = lanes.map(exp);
-                _mm_loadu_pd(e.as_ptr())
-            };
-            let f = _mm_div_pd(one, _mm_add_pd(one, e));
+            let f = sigmoid_pair(_mm_add_pd(pair(y, k), pair(bias, k)));
             _mm_storeu_pd(out.as_mut_ptr().add(2 * k), f);
         }
         out
@@ -258,7 +250,7 @@ mod sse2 {
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{Ctrnn, NEURONS};
-    use crate::controller::exp::avx2::exp_quad_checked;
+    use crate::controller::exp::avx2::sigmoid_quad;
     use std::arch::x86_64::*;
 
     #[inline(always)]
@@ -325,12 +317,7 @@ mod avx2 {
             _mm256_add_pd(first_four(&b.y), first_four(bb)),
             _mm256_add_pd(last_two(&a.y, &b.y), last_two(ba, bb)),
         ];
-        let one = _mm256_set1_pd(1.0);
-        let firing = sums.map(|s| {
-            let e = exp_quad_checked(_mm256_xor_pd(s, _mm256_set1_pd(-0.0)));
-            _mm256_div_pd(one, _mm256_add_pd(one, e))
-        });
-        store(firing, &mut a.firing, &mut b.firing);
+        store(sums.map(|s| sigmoid_quad(s)), &mut a.firing, &mut b.firing);
     }
 }
 

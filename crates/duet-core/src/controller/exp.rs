@@ -342,6 +342,34 @@ pub(crate) mod sse2 {
         _mm_storeu_pd(out, exp_lanes(_mm_loadu_pd(x)));
     }
 
+    /// [`super::exp_each`] of two lanes of any value: lanes beyond +-700 (or NaN) are redone
+    /// one by one.
+    ///
+    /// # Safety
+    /// Needs SSE2 only.
+    #[inline(always)]
+    pub unsafe fn exp_pair_checked(x: __m128d) -> __m128d {
+        let magnitude = _mm_andnot_pd(_mm_set1_pd(-0.0), x);
+        if _mm_movemask_pd(_mm_cmple_pd(magnitude, _mm_set1_pd(700.0))) == 3 {
+            return exp_lanes(x);
+        }
+        let mut lanes = [0.0; 2];
+        _mm_storeu_pd(lanes.as_mut_ptr(), x);
+        let e = lanes.map(super::exp);
+        _mm_loadu_pd(e.as_ptr())
+    }
+
+    /// The logistic 1 / (1 + e^-x) of both lanes, by the operations of the scalar one.
+    ///
+    /// # Safety
+    /// Needs SSE2 only.
+    #[inline(always)]
+    pub unsafe fn sigmoid_pair(x: __m128d) -> __m128d {
+        let one = _mm_set1_pd(1.0);
+        let e = exp_pair_checked(_mm_xor_pd(x, _mm_set1_pd(-0.0)));
+        _mm_div_pd(one, _mm_add_pd(one, e))
+    }
+
     /// [`super::exp`] of both lanes, which must lie in [-700, 700].
     ///
     /// # Safety
@@ -433,6 +461,17 @@ pub(crate) mod avx2 {
         _mm256_storeu_pd(lanes.as_mut_ptr(), x);
         let e = lanes.map(super::exp);
         _mm256_loadu_pd(e.as_ptr())
+    }
+
+    /// The logistic 1 / (1 + e^-x) of four lanes, by the operations of the scalar one.
+    ///
+    /// # Safety
+    /// As [`exp_quad`].
+    #[inline(always)]
+    pub unsafe fn sigmoid_quad(x: __m256d) -> __m256d {
+        let one = _mm256_set1_pd(1.0);
+        let e = exp_quad_checked(_mm256_xor_pd(x, _mm256_set1_pd(-0.0)));
+        _mm256_div_pd(one, _mm256_add_pd(one, e))
     }
 }
 

@@ -89,12 +89,10 @@ impl Reactive {
         inputs: [&[f64; INPUTS]; 2],
         max_speed: f64,
     ) -> [[f64; 2]; 2] {
-        use crate::controller::exp::avx2::exp_quad_checked;
+        use crate::controller::exp::avx2::sigmoid_quad;
         use std::arch::x86_64::*;
         let y = Self::potentials_both_avx2(nets, inputs);
-        let minus = _mm256_xor_pd(_mm256_loadu_pd(y.as_ptr().cast()), _mm256_set1_pd(-0.0));
-        let one = _mm256_set1_pd(1.0);
-        let firing = _mm256_div_pd(one, _mm256_add_pd(one, exp_quad_checked(minus)));
+        let firing = sigmoid_quad(_mm256_loadu_pd(y.as_ptr().cast()));
         // the operations of `speed`, lane by lane
         let speeds = _mm256_sub_pd(
             _mm256_mul_pd(_mm256_set1_pd(2.0 * max_speed), firing),
@@ -122,10 +120,16 @@ impl Reactive {
                 }
             }
         }
+        Self::add_sc_both(nets, &mut y, inputs);
+        y
+    }
+
+    /// Both networks' share of Sc, the last input, added to their potentials `y`.
+    #[inline(always)]
+    fn add_sc_both(nets: [&Reactive; 2], y: &mut [[f64; 2]; 2], inputs: [&[f64; INPUTS]; 2]) {
         let sc = INPUTS - 1;
         nets[0].add_input(&mut y[0], sc, inputs[0][sc]);
         nets[1].add_input(&mut y[1], sc, inputs[1][sc]);
-        y
     }
 
     /// [`Reactive::potentials_both`] with the four potentials in one AVX register, each
@@ -139,22 +143,18 @@ impl Reactive {
         nets: [&Reactive; 2],
         inputs: [&[f64; INPUTS]; 2],
     ) -> [[f64; 2]; 2] {
+        use crate::controller::exp::sse2::sigmoid_pair;
         use std::arch::x86_64::*;
         let (p0, p1) = (&nets[0].params, &nets[1].params);
         let pair = |a: f64, b: f64| _mm_set_pd(b, a);
         let (gain, bias) = (pair(p0.gain, p1.gain), pair(p0.bias, p1.bias));
         let at_zero = pair(nets[0].firing_at_zero, nets[1].firing_at_zero);
-        let one = _mm_set1_pd(1.0);
         // lanes: robot 0's left and right motor, then robot 1's
         let mut y = _mm256_loadu2_m128d(nets[1].base.as_ptr(), nets[0].base.as_ptr());
         for k in 0..INPUTS - 1 {
             let (i0, i1) = (inputs[0][k], inputs[1][k]);
             if i0 != 0.0 || i1 != 0.0 {
-                let minus = _mm_xor_pd(
-                    _mm_add_pd(_mm_mul_pd(gain, pair(i0, i1)), bias),
-                    _mm_set1_pd(-0.0),
-                );
-                let firing = _mm_div_pd(one, _mm_add_pd(one, avx2::exp_pair_checked(minus)));
+                let firing = sigmoid_pair(_mm_add_pd(_mm_mul_pd(gain, pair(i0, i1)), bias));
                 let change = _mm_sub_pd(firing, at_zero);
                 let each_motor =
                     _mm256_permute4x64_pd::<0b01_01_00_00>(_mm256_castpd128_pd256(change));
@@ -164,9 +164,7 @@ impl Reactive {
         }
         let mut out = [[0.0; 2]; 2];
         _mm256_storeu_pd(out.as_mut_ptr().cast(), y);
-        let sc = INPUTS - 1;
-        nets[0].add_input(&mut out[0], sc, inputs[0][sc]);
-        nets[1].add_input(&mut out[1], sc, inputs[1][sc]);
+        Self::add_sc_both(nets, &mut out, inputs);
         out
     }
 
@@ -182,29 +180,6 @@ impl Reactive {
             };
             accumulate(y, p.weights[k], firing - self.firing_at_zero);
         }
-    }
-}
-
-/// Pieces of MM for code compiled for AVX2 only.
-#[cfg(target_arch = "x86_64")]
-mod avx2 {
-    use crate::controller::exp::{exp, sse2::exp_lanes};
-    use std::arch::x86_64::*;
-
-    /// [`crate::controller::exp::exp_each`] of two lanes.
-    ///
-    /// # Safety
-    /// Needs SSE2 only; inlined into code compiled for AVX2.
-    #[inline(always)]
-    pub unsafe fn exp_pair_checked(x: __m128d) -> __m128d {
-        let magnitude = _mm_andnot_pd(_mm_set1_pd(-0.0), x);
-        if _mm_movemask_pd(_mm_cmple_pd(magnitude, _mm_set1_pd(700.0))) == 3 {
-            return exp_lanes(x);
-        }
-        let mut lanes = [0.0; 2];
-        _mm_storeu_pd(lanes.as_mut_ptr(), x);
-        let e = lanes.map(exp);
-        _mm_loadu_pd(e.as_ptr())
     }
 }
 

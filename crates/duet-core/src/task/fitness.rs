@@ -72,10 +72,16 @@ fn progress(d0: f64, dmin: f64) -> f64 {
     }
 }
 
+/// How far `p` lies past the door's axis towards the goal side of a robot that started in
+/// `start`: negative on its own side, where the goal distance is above 0.
+fn towards_goal(p: Vec2, start: Side) -> f64 {
+    p.y * start.other().sign()
+}
+
 /// Straight-line distance from `p` to the goal region of a robot that started in `start`:
 /// the other side, at least `radius` from L3 at the origin (MODEL 5.3).
 pub fn goal_distance(p: Vec2, start: Side, radius: f64) -> f64 {
-    let q = Vec2::new(p.x, p.y * start.other().sign());
+    let q = Vec2::new(p.x, towards_goal(p, start));
     if q.y >= 0.0 {
         (radius - q.norm()).max(0.0)
     } else if q.x.abs() >= radius {
@@ -235,7 +241,7 @@ impl TrialScorer {
                     }
                     // on its own side a robot's goal distance is above 0, so until the door
                     // has opened far enough it is not needed there
-                    let own_side = w.poses[i].position.y * self.start_sides[i].other().sign() < 0.0;
+                    let own_side = towards_goal(w.poses[i].position, self.start_sides[i]) < 0.0;
                     if own_side && self.beyond_g0.is_none() {
                         continue;
                     }
