@@ -1,6 +1,7 @@
 //! Times generations of the paper preset:
-//! `cargo run --release --example generation -- [GENS] [THREADS] [bench]`; with `bench` it
-//! starts from the fixed evolved population that `duet bench` uses.
+//! `cargo run --release --example generation -- [GENS] [THREADS] [bench | POPULATION_FILE]`;
+//! with `bench` it starts from the fixed evolved population that `duet bench` uses, with a
+//! file from that population (little-endian f64 rows of 67 genes, as a store's checkpoint).
 
 use std::time::Instant;
 
@@ -15,8 +16,14 @@ fn main() {
         .num_threads(threads)
         .build()
         .unwrap();
-    let mut evo = if args.next().as_deref() == Some("bench") {
-        let raw = include_bytes!("../../../python/acoustic_duet/data/bench_population.f64");
+    let population = args.next();
+    let mut evo = if let Some(source) = population {
+        let raw = match source.as_str() {
+            "bench" => {
+                include_bytes!("../../../python/acoustic_duet/data/bench_population.f64").to_vec()
+            }
+            path => std::fs::read(path).expect("a population file of little-endian f64 rows of 67"),
+        };
         let pop = raw
             .chunks_exact(8 * 67)
             .map(|row| {
@@ -41,8 +48,9 @@ fn main() {
     }
     let secs = start.elapsed().as_secs_f64();
     println!(
-        "{:.4} s/generation, {:.3e} robot-cycles/s on {threads} thread(s)",
+        "{:.4} s/generation, {} robot-cycles, {:.3e} robot-cycles/s on {threads} thread(s)",
         secs / gens as f64,
+        2 * cycles,
         2.0 * cycles as f64 / secs
     );
 }

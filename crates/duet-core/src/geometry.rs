@@ -101,14 +101,7 @@ impl CentredSegment {
 
     /// Signed position along the segment of the point nearest to `p`.
     pub fn nearest_s(&self, p: Vec2) -> f64 {
-        let s = p.dot(self.dir);
-        if s > self.half_length {
-            self.half_length
-        } else if s < -self.half_length {
-            -self.half_length
-        } else {
-            s
-        }
+        clamp_symmetric(p.dot(self.dir), self.half_length)
     }
 
     pub fn point_at(&self, s: f64) -> Vec2 {
@@ -230,6 +223,19 @@ pub fn wrap_near(a: f64) -> f64 {
     }
 }
 
+/// `x` clamped to [-h, h] for h >= 0: above h gives h, below -h gives -h, anything else
+/// (NaN too) itself. Written as a min and then a max in the operand order of x86's
+/// minsd/maxsd, so that LLVM emits those two instructions rather than branches.
+#[inline]
+pub fn clamp_symmetric(x: f64, h: f64) -> f64 {
+    let below = if h < x { h } else { x };
+    if -h > below {
+        -h
+    } else {
+        below
+    }
+}
+
 /// Wraps any angle into (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
@@ -315,5 +321,37 @@ mod tests {
         assert!(close(wrap_angle(-PI), PI));
         assert!(close(wrap_angle(0.5), 0.5));
         assert!(close(wrap_angle(-0.5 - 2.0 * PI), -0.5));
+    }
+
+    #[test]
+    fn symmetric_clamp_is_the_plain_comparisons_bit_for_bit() {
+        let plain = |x: f64, h: f64| {
+            if x > h {
+                h
+            } else if x < -h {
+                -h
+            } else {
+                x
+            }
+        };
+        for x in [
+            3.5,
+            -3.5,
+            2.0,
+            -2.0,
+            1.25,
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
+            assert_eq!(
+                clamp_symmetric(x, 2.0).to_bits(),
+                plain(x, 2.0).to_bits(),
+                "{x}"
+            );
+        }
+        assert!(clamp_symmetric(f64::NAN, 2.0).is_nan());
+        assert_eq!(clamp_symmetric(-1.0, 0.0).to_bits(), (-0.0f64).to_bits());
     }
 }

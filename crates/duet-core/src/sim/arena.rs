@@ -179,12 +179,14 @@ impl Arena {
         }
     }
 
-    /// Whether a robot whose centre is at `p` can see light `k` (0 = L1, 1 = L2, 2 = L3).
-    pub fn light_visible(&self, k: usize, p: Vec2) -> bool {
-        match k {
-            0 => Side::of(p) == Side::Lower,
-            1 => Side::of(p) == Side::Upper,
-            _ => true,
+    /// The one light (0 = L1, 1 = L2, 2 = L3) that a robot whose centre is at `p` sees in
+    /// `phase`: in phase 1 the lit side light of its own side (the central wall hides the
+    /// other), in phase 2 L3, the only one lit.
+    pub fn light_seen(&self, phase: Phase, p: Vec2) -> usize {
+        match (phase, Side::of(p)) {
+            (Phase::One, Side::Lower) => 0,
+            (Phase::One, Side::Upper) => 1,
+            (Phase::Two, _) => 2,
         }
     }
 
@@ -240,13 +242,18 @@ mod tests {
     fn side_lights_are_seen_only_from_their_side() {
         let arena = Arena::new(&ArenaConfig::default());
         let low = Vec2::new(0.0, -10.0);
-        assert!(
-            arena.light_visible(0, low)
-                && !arena.light_visible(1, low)
-                && arena.light_visible(2, low)
-        );
+        let high = Vec2::new(0.0, 10.0);
+        assert_eq!(arena.light_seen(Phase::One, low), 0);
+        assert_eq!(arena.light_seen(Phase::One, high), 1);
+        assert_eq!(arena.light_seen(Phase::Two, low), 2);
+        assert_eq!(arena.light_seen(Phase::Two, high), 2);
         assert_eq!(Phase::One.lights(), [true, true, false]);
         assert_eq!(Phase::Two.lights(), [false, false, true]);
+        for phase in [Phase::One, Phase::Two] {
+            for p in [low, high] {
+                assert!(phase.lights()[arena.light_seen(phase, p)]);
+            }
+        }
         assert!((arena.wall_clearance(Vec2::new(20.0, 0.0)) - 5.0).abs() < 1e-12);
     }
 }

@@ -138,18 +138,12 @@ impl Sensors {
                 }
             }
         }
-        let lit = world.phase.lights();
+        let arena = &world.arena;
+        let to_light = arena.lights[arena.light_seen(world.phase, origin)] - origin;
+        let dist = to_light.norm();
+        let strength = 1.0 - dist / self.light_range;
         let mut light_sum = [0.0; 2];
-        for (l, &light) in world.arena.lights.iter().enumerate() {
-            if !lit[l] || !world.arena.light_visible(l, origin) {
-                continue;
-            }
-            let to_light = light - origin;
-            let dist = to_light.norm();
-            let strength = 1.0 - dist / self.light_range;
-            if !(strength > 0.0) {
-                continue;
-            }
+        if strength > 0.0 {
             let towards = if dist > 0.0 {
                 to_light * (1.0 / dist)
             } else {
@@ -157,14 +151,13 @@ impl Sensors {
             };
             for (k, offset) in self.light_offsets.iter().enumerate() {
                 let cos = pose.dir().rotated(*offset).dot(towards);
-                // adding strength * 0 would change nothing
                 if cos > 0.0 {
-                    light_sum[k] += strength * cos;
+                    light_sum[k] = strength * cos;
                 }
             }
         }
         for k in 0..2 {
-            // the sum of non-negative terms needs only the upper bound
+            // one light in view: the product can pass 1 only by rounding
             let value = if light_sum[k] > 1.0 {
                 1.0
             } else {
@@ -352,15 +345,16 @@ impl RayScene {
         L::select(!miss & (ahead | inside) & hit.lt(t), hit, t)
     }
 }
-/// `x` clamped to [0, 1]; plain comparisons, as the readings are finite.
+
+/// `x` clamped to [0, 1]: below 0 gives 0, above 1 gives 1, anything else (NaN too) itself;
+/// a min then a max in minsd/maxsd's operand order, as `geometry::clamp_symmetric`.
 #[inline]
 fn unit_clamp(x: f64) -> f64 {
-    if x < 0.0 {
+    let below_one = if 1.0 < x { 1.0 } else { x };
+    if 0.0 > below_one {
         0.0
-    } else if x > 1.0 {
-        1.0
     } else {
-        x
+        below_one
     }
 }
 
@@ -417,6 +411,32 @@ mod tests {
             }
         }
         t
+    }
+
+    #[test]
+    fn unit_clamp_is_the_plain_comparisons_bit_for_bit() {
+        let plain = |x: f64| {
+            if x < 0.0 {
+                0.0
+            } else if x > 1.0 {
+                1.0
+            } else {
+                x
+            }
+        };
+        for x in [
+            1.5,
+            1.0,
+            0.75,
+            0.0,
+            -0.0,
+            -0.25,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
+            assert_eq!(unit_clamp(x).to_bits(), plain(x).to_bits(), "{x}");
+        }
+        assert!(unit_clamp(f64::NAN).is_nan());
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use crate::config::Config;
 use crate::cpu::{Baseline, Isa};
-use crate::geometry::{CentredSegment, Vec2};
+use crate::geometry::{clamp_symmetric, CentredSegment, Vec2};
 use crate::rng::Stream;
 use crate::sim::arena::{Arena, Environment, Phase};
 use crate::sim::door::Door;
@@ -151,15 +151,7 @@ impl World {
     fn displacement(&self, i: usize, wheels: [f64; 2], rng: &mut Stream) -> (Vec2, f64) {
         let m = &self.motion;
         let max = m.max_wheel_speed;
-        let mut speed = wheels.map(|w| {
-            if w > max {
-                max
-            } else if w < -max {
-                -max
-            } else {
-                w
-            }
-        });
+        let mut speed = wheels.map(|w| clamp_symmetric(w, max));
         if m.noisy {
             speed = speed.map(|w| w * rng.noise_factor(m.motor_noise));
         }
@@ -218,7 +210,7 @@ impl World {
                     p = other + gap * (apart / d);
                 }
             }
-            p = Vec2::new(clamp(p.x, hx), clamp(p.y, hy));
+            p = Vec2::new(clamp_symmetric(p.x, hx), clamp_symmetric(p.y, hy));
             if fits(p) {
                 return p;
             }
@@ -262,18 +254,6 @@ impl World {
         // where a robot can go does not depend on either heading, so both turn afterwards
         I::turn_both(&mut self.poses, [h0, h1]);
         self.speakers = speakers;
-    }
-}
-
-/// `x` clamped to [-h, h]; plain comparisons, as positions are finite.
-#[inline]
-fn clamp(x: f64, h: f64) -> f64 {
-    if x > h {
-        h
-    } else if x < -h {
-        -h
-    } else {
-        x
     }
 }
 
