@@ -27,9 +27,9 @@ impl Network {
     /// MM's wheels from the readings and MC's outputs.
     #[inline(always)]
     fn drive(&self, r: &Readings, out: CtrnnOutput, clamp: Option<bool>) -> Action {
-        let (inputs, sc) = mm_inputs(r, out, clamp);
+        let sc = clamp.unwrap_or(out.sc);
         Action {
-            wheels: self.mm.wheels(&inputs, self.max_speed),
+            wheels: self.mm.wheels(&mm_inputs(r, sc), self.max_speed),
             speaker: out.speaker,
             sc,
         }
@@ -55,18 +55,22 @@ impl Network {
         };
         #[cfg(not(target_arch = "x86_64"))]
         let out = Ctrnn::step_both(mc, sensed);
-        let [(inputs_a, sc_a), (inputs_b, sc_b)] = [0, 1].map(|i| mm_inputs(&r[i], out[i], clamp));
-        let (mm, inputs) = ([&a.mm, &b.mm], [&inputs_a, &inputs_b]);
+        let sc = [0, 1].map(|i| clamp.unwrap_or(out[i].sc));
+        let portable = || {
+            let inputs = [0, 1].map(|i| mm_inputs(&r[i], sc[i]));
+            Reactive::wheels_both([&a.mm, &b.mm], [&inputs[0], &inputs[1]], a.max_speed)
+        };
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above
         let wheels = if AVX {
-            unsafe { Reactive::wheels_both_avx2(mm, inputs, a.max_speed) }
+            let sensed = [0, 1].map(|i| first_inputs(&r[i]));
+            let sc_inputs = sc.map(|s| if s { 1.0 } else { 0.0 });
+            unsafe { Reactive::wheels_both_avx2([&a.mm, &b.mm], sensed, sc_inputs, a.max_speed) }
         } else {
-            Reactive::wheels_both(mm, inputs, a.max_speed)
+            portable()
         };
         #[cfg(not(target_arch = "x86_64"))]
-        let wheels = Reactive::wheels_both(mm, inputs, a.max_speed);
-        let sc = [sc_a, sc_b];
+        let wheels = portable();
         [0, 1].map(|i| Action {
             wheels: wheels[i],
             speaker: out[i].speaker,
@@ -75,14 +79,19 @@ impl Network {
     }
 }
 
-/// MM's inputs: the five IR and two light readings, then Sc (clamped when asked).
+/// The readings MM takes, IR1..IR5, AL1 and AL2: the first seven, in MM's order.
 #[inline(always)]
-fn mm_inputs(r: &Readings, out: CtrnnOutput, clamp: Option<bool>) -> ([f64; INPUTS], bool) {
-    let sc = clamp.unwrap_or(out.sc);
+fn first_inputs(r: &Readings) -> &[f64; INPUTS - 1] {
+    r[IR1..=AL1 + 1].try_into().expect("seven readings")
+}
+
+/// MM's inputs: the five IR and two light readings, then Sc.
+#[inline(always)]
+fn mm_inputs(r: &Readings, sc: bool) -> [f64; INPUTS] {
     let mut inputs = [0.0; INPUTS];
-    inputs[..7].copy_from_slice(&r[IR1..=AL1 + 1]);
-    inputs[7] = if sc { 1.0 } else { 0.0 };
-    (inputs, sc)
+    inputs[..INPUTS - 1].copy_from_slice(first_inputs(r));
+    inputs[INPUTS - 1] = if sc { 1.0 } else { 0.0 };
+    inputs
 }
 
 impl Controller for Network {

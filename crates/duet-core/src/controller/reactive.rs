@@ -78,7 +78,9 @@ impl Reactive {
         ]
     }
 
-    /// [`Reactive::wheels_both`] with the four motor neurons' sigmoids in one AVX register.
+    /// [`Reactive::wheels_both`] with the four motor neurons' sigmoids in one AVX register,
+    /// reading IR1..IR5, AL1 and AL2 straight from each robot's readings (the first seven
+    /// inputs, in the same order) and the last input from `sc`: no copy into input arrays.
     ///
     /// # Safety
     /// Needs AVX2, and must be inlined into code compiled for it (see [`crate::cpu`]).
@@ -86,12 +88,13 @@ impl Reactive {
     #[inline(always)]
     pub(crate) unsafe fn wheels_both_avx2(
         nets: [&Reactive; 2],
-        inputs: [&[f64; INPUTS]; 2],
+        sensed: [&[f64; INPUTS - 1]; 2],
+        sc: [f64; 2],
         max_speed: f64,
     ) -> [[f64; 2]; 2] {
         use crate::controller::exp::avx2::sigmoid_quad;
         use std::arch::x86_64::*;
-        let y = Self::potentials_both_avx2(nets, inputs);
+        let y = Self::potentials_both_avx2(nets, sensed, sc);
         let firing = sigmoid_quad(_mm256_loadu_pd(y.as_ptr().cast()));
         // the operations of `speed`, lane by lane
         let speeds = _mm256_sub_pd(
@@ -141,7 +144,8 @@ impl Reactive {
     #[inline(always)]
     unsafe fn potentials_both_avx2(
         nets: [&Reactive; 2],
-        inputs: [&[f64; INPUTS]; 2],
+        sensed: [&[f64; INPUTS - 1]; 2],
+        sc: [f64; 2],
     ) -> [[f64; 2]; 2] {
         use crate::controller::exp::sse2::sigmoid_pair;
         use std::arch::x86_64::*;
@@ -152,7 +156,7 @@ impl Reactive {
         // lanes: robot 0's left and right motor, then robot 1's
         let mut y = _mm256_loadu2_m128d(nets[1].base.as_ptr(), nets[0].base.as_ptr());
         for k in 0..INPUTS - 1 {
-            let (i0, i1) = (inputs[0][k], inputs[1][k]);
+            let (i0, i1) = (sensed[0][k], sensed[1][k]);
             if i0 != 0.0 || i1 != 0.0 {
                 let firing = sigmoid_pair(_mm_add_pd(_mm_mul_pd(gain, pair(i0, i1)), bias));
                 let change = _mm_sub_pd(firing, at_zero);
@@ -164,7 +168,9 @@ impl Reactive {
         }
         let mut out = [[0.0; 2]; 2];
         _mm256_storeu_pd(out.as_mut_ptr().cast(), y);
-        Self::add_sc_both(nets, &mut out, inputs);
+        let last = INPUTS - 1;
+        nets[0].add_input(&mut out[0], last, sc[0]);
+        nets[1].add_input(&mut out[1], last, sc[1]);
         out
     }
 
@@ -282,7 +288,8 @@ mod tests {
             if crate::cpu::avx2_available() {
                 #[target_feature(enable = "avx,avx2,fma")]
                 unsafe fn avx(n: [&Reactive; 2], i: [&[f64; INPUTS]; 2]) -> [[f64; 2]; 2] {
-                    Reactive::wheels_both_avx2(n, i, 6.5)
+                    let sensed = i.map(|i| std::array::from_fn(|k| i[k]));
+                    Reactive::wheels_both_avx2(n, [&sensed[0], &sensed[1]], i.map(|i| i[7]), 6.5)
                 }
                 // SAFETY: the processor has AVX2
                 assert_eq!(bits(unsafe { avx([&a, &b], [&ia, &ib]) }), bits(apart));
