@@ -180,8 +180,9 @@ impl Arena {
     }
 
     /// The one light (0 = L1, 1 = L2, 2 = L3) that a robot whose centre is at `p` sees in
-    /// `phase`: in phase 1 the lit side light of its own side (the central wall hides the
-    /// other), in phase 2 L3, the only one lit.
+    /// `phase` (MODEL 1.2-1.3): in phase 1 the side light of its own side, as each side light
+    /// is seen only from its side; in phase 2 L3, the only one lit. So the light sensors' sum
+    /// over lit, visible lights has a single term.
     pub fn light_seen(&self, phase: Phase, p: Vec2) -> usize {
         match (phase, Side::of(p)) {
             (Phase::One, Side::Lower) => 0,
