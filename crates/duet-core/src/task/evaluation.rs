@@ -158,16 +158,19 @@ fn evaluate_on<C: Controller, I: Isa>(
         let sides = seq.trial.start_sides.map(side_index);
         let correct = env.rotation() == crate::sim::Rotation::Anticlockwise;
         let (mut phase_two_cycles, mut sc_correct) = (0u32, [0u32; 2]);
+        // each robot's intervention for this trial, looked up once rather than every cycle
+        let deaf = sides.map(|s| intervention.deaf[s]);
+        let mute = sides.map(|s| intervention.mute[s]);
         let outcome = loop {
             let mut readings = seq.sense_with::<I>();
             for i in 0..2 {
-                if intervention.deaf[sides[i]] {
+                if deaf[i] {
                     readings[i][SI] = 0.0;
                 }
             }
             let mut actions = I::act_both(controllers, &readings, intervention.clamp_sc);
             for i in 0..2 {
-                actions[i].speaker &= !intervention.mute[sides[i]];
+                actions[i].speaker &= !mute[i];
             }
             let [a0, a1] = actions;
             let (wheels, speakers) = ([a0.wheels, a1.wheels], [a0.speaker, a1.speaker]);
