@@ -123,16 +123,18 @@ impl Reactive {
                 }
             }
         }
-        Self::add_sc_both(nets, &mut y, inputs);
+        let last = INPUTS - 1;
+        Self::add_sc_both(nets, &mut y, [inputs[0][last], inputs[1][last]]);
         y
     }
 
-    /// Both networks' share of Sc, the last input, added to their potentials `y`.
+    /// Both networks' share of Sc, the last input (one value per robot), added to their
+    /// potentials `y`.
     #[inline(always)]
-    fn add_sc_both(nets: [&Reactive; 2], y: &mut [[f64; 2]; 2], inputs: [&[f64; INPUTS]; 2]) {
-        let sc = INPUTS - 1;
-        nets[0].add_input(&mut y[0], sc, inputs[0][sc]);
-        nets[1].add_input(&mut y[1], sc, inputs[1][sc]);
+    fn add_sc_both(nets: [&Reactive; 2], y: &mut [[f64; 2]; 2], sc: [f64; 2]) {
+        let last = INPUTS - 1;
+        nets[0].add_input(&mut y[0], last, sc[0]);
+        nets[1].add_input(&mut y[1], last, sc[1]);
     }
 
     /// [`Reactive::potentials_both`] with the four potentials in one AVX register, each
@@ -168,9 +170,7 @@ impl Reactive {
         }
         let mut out = [[0.0; 2]; 2];
         _mm256_storeu_pd(out.as_mut_ptr().cast(), y);
-        let last = INPUTS - 1;
-        nets[0].add_input(&mut out[0], last, sc[0]);
-        nets[1].add_input(&mut out[1], last, sc[1]);
+        Self::add_sc_both(nets, &mut out, sc);
         out
     }
 
