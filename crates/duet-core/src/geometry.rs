@@ -223,17 +223,23 @@ pub fn wrap_near(a: f64) -> f64 {
     }
 }
 
-/// `x` clamped to [-h, h] for h >= 0: above h gives h, below -h gives -h, anything else
+/// `x` clamped to [lo, hi] for lo <= hi: above hi gives hi, below lo gives lo, anything else
 /// (NaN too) itself. Written as a min and then a max in the operand order of x86's
 /// minsd/maxsd, so that LLVM emits those two instructions rather than branches.
 #[inline]
-pub fn clamp_symmetric(x: f64, h: f64) -> f64 {
-    let below = if h < x { h } else { x };
-    if -h > below {
-        -h
+pub fn clamp_between(x: f64, lo: f64, hi: f64) -> f64 {
+    let below = if hi < x { hi } else { x };
+    if lo > below {
+        lo
     } else {
         below
     }
+}
+
+/// `x` clamped to [-h, h] for h >= 0 ([`clamp_between`]).
+#[inline]
+pub fn clamp_symmetric(x: f64, h: f64) -> f64 {
+    clamp_between(x, -h, h)
 }
 
 /// Wraps any angle into (-pi, pi].

@@ -2,7 +2,7 @@
 //! sensors, the floor sensor and the microphone.
 
 use crate::config::Config;
-use crate::geometry::Vec2;
+use crate::geometry::{clamp_between, Vec2};
 use crate::lanes::Masked;
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::{F64x4, Lane};
@@ -346,16 +346,10 @@ impl RayScene {
     }
 }
 
-/// `x` clamped to [0, 1]: below 0 gives 0, above 1 gives 1, anything else (NaN too) itself;
-/// a min then a max in minsd/maxsd's operand order, as `geometry::clamp_symmetric`.
+/// `x` clamped to [0, 1] ([`clamp_between`]).
 #[inline]
 fn unit_clamp(x: f64) -> f64 {
-    let below_one = if 1.0 < x { 1.0 } else { x };
-    if 0.0 > below_one {
-        0.0
-    } else {
-        below_one
-    }
+    clamp_between(x, 0.0, 1.0)
 }
 
 /// min(t, max(wall, 0)) lane by lane: a wall hit behind the origin counts as touching.
