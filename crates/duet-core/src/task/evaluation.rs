@@ -156,8 +156,6 @@ fn evaluate_on<C: Controller, I: Isa>(
         }
         let mut scorer = TrialScorer::begin(params, &seq);
         let sides = seq.trial.start_sides.map(side_index);
-        let correct = env.rotation() == crate::sim::Rotation::Anticlockwise;
-        let (mut phase_two_cycles, mut sc_correct) = (0u32, [0u32; 2]);
         // each robot's intervention for this trial, looked up once rather than every cycle
         let deaf = sides.map(|s| intervention.deaf[s]);
         let mute = sides.map(|s| intervention.mute[s]);
@@ -175,11 +173,6 @@ fn evaluate_on<C: Controller, I: Isa>(
             let [a0, a1] = actions;
             let (wheels, speakers) = ([a0.wheels, a1.wheels], [a0.speaker, a1.speaker]);
             let phase = seq.world.phase;
-            if phase == Phase::Two {
-                phase_two_cycles += 1;
-                sc_correct[0] += (a0.sc == correct) as u32;
-                sc_correct[1] += (a1.sc == correct) as u32;
-            }
             let outcome = match trace.as_deref_mut() {
                 Some(t) => {
                     let brains = [0, 1].map(|i| BrainState {
@@ -195,6 +188,7 @@ fn evaluate_on<C: Controller, I: Isa>(
                 break o;
             }
         };
+        let (phase_two_cycles, sc_correct) = scorer.phase_two_counts();
         trials.push(TrialRecord {
             environment: env,
             outcome,

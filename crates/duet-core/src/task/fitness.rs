@@ -106,6 +106,7 @@ pub struct TrialScorer {
     widest: f64,
     beyond_g0: Option<[f64; 2]>,
     beyond_gmin: [f64; 2],
+    phase_two_cycles: u32,
     sc_correct: [u32; 2],
 }
 
@@ -128,6 +129,7 @@ impl TrialScorer {
             widest: 0.0,
             beyond_g0: None,
             beyond_gmin: [0.0; 2],
+            phase_two_cycles: 0,
             sc_correct: [0; 2],
         };
         if w.phase == Phase::Two {
@@ -222,6 +224,7 @@ impl TrialScorer {
             }
             Phase::Two => {
                 let correct = self.environment.rotation() == Rotation::Anticlockwise;
+                self.phase_two_cycles += 1;
                 let angle = w.door_angle().abs();
                 if angle > self.widest {
                     self.widest = angle;
@@ -256,6 +259,11 @@ impl TrialScorer {
         if phase_during == Phase::One && w.phase == Phase::Two {
             self.start_phase_two(w);
         }
+    }
+
+    /// The cycles scored so far in phase 2, and how many of them each robot's Sc was correct.
+    pub fn phase_two_counts(&self) -> (u32, [u32; 2]) {
+        (self.phase_two_cycles, self.sc_correct)
     }
 
     /// The trial's score, once it has ended.
