@@ -56,12 +56,12 @@ def test_bench_json_reports_every_key_consistently(duet):
     # the fixed population's trials last long, as in most of a real run: the bench measures them
     assert 500 < r["mean_cycles_per_trial"] <= 900
     assert 0 < r["peak_rss_mb"] < 10_000
-    assert r["vector_path"] in ("avx2", "baseline")
+    assert r["vector_path"] in ("avx512", "avx2", "baseline")
 
 
-def test_the_portable_copy_of_the_loop_can_be_forced_and_gives_the_same_run(duet, tmp_path):
+def test_narrower_copies_of_the_loop_can_be_asked_for_and_give_the_same_run(duet, tmp_path):
     stores = {}
-    for simd in ("auto", "baseline"):
+    for simd in ("auto", "avx2", "baseline"):
         out = tmp_path / simd
         duet("evolve", "--runs", 1, "--generations", 2, "--threads", 2, "--out", out, check=True,
              env={"DUET_SIMD": simd})
@@ -69,9 +69,15 @@ def test_the_portable_copy_of_the_loop_can_be_forced_and_gives_the_same_run(duet
         stores[simd] = db.execute("SELECT run, generation, best, mean, min, std, best_index, best_genotype, fitness, cycles"
                                    " FROM generations ORDER BY run, generation").fetchall()
         db.close()
-    assert len(stores["auto"]) == 2 and stores["auto"] == stores["baseline"]
-    proc = duet("bench", "--json", "--generations", 1, "--repeats", 1, env={"DUET_SIMD": "baseline"}, check=True)
-    assert json.loads(proc.stdout)["vector_path"] == "baseline"
+    assert len(stores["auto"]) == 2 and stores["auto"] == stores["baseline"] == stores["avx2"]
+    paths = {}
+    for simd in ("auto", "avx2", "baseline"):
+        proc = duet("bench", "--json", "--generations", 1, "--repeats", 1, env={"DUET_SIMD": simd}, check=True)
+        paths[simd] = json.loads(proc.stdout)["vector_path"]
+    assert paths["baseline"] == "baseline"
+    # a setting is a ceiling: never a wider copy than asked, and auto takes the widest there is
+    assert paths["avx2"] in ("avx2", "baseline")
+    assert paths["auto"] == max(paths.values(), key=("baseline", "avx2", "avx512").index)
 
 
 def test_a_bad_simd_choice_is_refused_in_one_line(duet):

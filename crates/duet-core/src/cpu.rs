@@ -1,9 +1,11 @@
 //! Which compiled copy of the evaluation loop runs. The crate builds for any x86-64 (or other)
-//! processor; on an x86-64 one with AVX2 and FMA it also holds a second copy of the loop,
-//! compiled for them, whose IR ray casts take four rays to a register and whose networks run
-//! in AVX registers. The processor is asked
-//! once, at the first evaluation. Both copies give the same bits, so results never depend on
-//! the machine; `DUET_SIMD=baseline` in the environment forces the portable copy, to compare.
+//! processor. On an x86-64 one it also holds two vector copies of the same loop, whose IR ray
+//! casts take four rays to a register and whose networks run in AVX registers: one compiled
+//! for AVX2 and FMA, and one for those with AVX-512 as well (x86-64-v4), where the compiler
+//! also has 32 vector registers and AVX-512's instructions at 128 and 256 bits. The processor
+//! is asked once, at the first evaluation, and the widest copy it can run is used. Every copy
+//! gives the same bits, so results never depend on the machine; `DUET_SIMD` in the environment
+//! can ask for a narrower copy, to compare.
 
 use std::sync::OnceLock;
 
@@ -15,54 +17,80 @@ use crate::task::fitness::TrialScorer;
 use crate::task::sequence::Sequence;
 use crate::task::trial::{Outcome, TrialRules, TrialState};
 
-/// The copy of the evaluation loop in use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The copy of the evaluation loop in use, narrowest first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum VectorPath {
-    /// Compiled for the processor's AVX2 and FMA, found at run time.
-    Avx2,
     /// The portable copy (SSE2 on x86-64).
     Baseline,
+    /// Compiled for the processor's AVX2 and FMA, found at run time.
+    Avx2,
+    /// The AVX2 copy compiled with AVX-512 F, VL, DQ, BW and CD as well.
+    Avx512,
 }
 
 impl VectorPath {
+    pub const ALL: [VectorPath; 3] = [VectorPath::Baseline, VectorPath::Avx2, VectorPath::Avx512];
+
     pub fn name(self) -> &'static str {
         match self {
+            VectorPath::Avx512 => "avx512",
             VectorPath::Avx2 => "avx2",
             VectorPath::Baseline => "baseline",
         }
     }
-}
 
-/// The environment variable that can force the portable copy.
-pub const OVERRIDE_VARIABLE: &str = "DUET_SIMD";
-
-/// Whether `DUET_SIMD` forces the portable copy (`baseline`; unset or `auto` do not), or a
-/// one-line complaint about a value it does not know.
-pub fn forced_baseline() -> Result<bool, String> {
-    match std::env::var(OVERRIDE_VARIABLE).as_deref() {
-        Err(_) | Ok("auto") => Ok(false),
-        Ok("baseline") => Ok(true),
-        Ok(other) => Err(format!(
-            "{OVERRIDE_VARIABLE}={other:?}: expected one of auto, baseline"
-        )),
+    /// Whether this processor has every feature the copy is compiled for (see
+    /// `task::evaluation::evaluate_avx2` and `evaluate_avx512`).
+    pub fn available(self) -> bool {
+        match self {
+            VectorPath::Baseline => true,
+            VectorPath::Avx2 => avx2_available(),
+            VectorPath::Avx512 => avx512_available(),
+        }
     }
 }
 
-/// The copy this process uses: AVX2 where the processor has it, unless `DUET_SIMD=baseline`
-/// (a value it does not know counts as `auto`; the command line refuses it first).
-pub fn vector_path() -> VectorPath {
-    static PATH: OnceLock<VectorPath> = OnceLock::new();
-    *PATH.get_or_init(|| {
-        if !forced_baseline().unwrap_or(false) && avx2_available() {
-            VectorPath::Avx2
-        } else {
-            VectorPath::Baseline
-        }
-    })
+/// The environment variable that can ask for a narrower copy.
+pub const OVERRIDE_VARIABLE: &str = "DUET_SIMD";
+
+/// The widest copy `DUET_SIMD` allows: `auto` (or unset) allows any; `avx512`, `avx2` and
+/// `baseline` allow that copy and narrower ones. A value it does not know gives a one-line
+/// complaint.
+pub fn requested_path() -> Result<VectorPath, String> {
+    parse_request(std::env::var(OVERRIDE_VARIABLE).ok().as_deref())
 }
 
-/// Whether this processor has every feature the AVX2 copy is compiled for (see
-/// `task::evaluation::evaluate_avx2`).
+fn parse_request(value: Option<&str>) -> Result<VectorPath, String> {
+    match value {
+        None | Some("auto") => Ok(VectorPath::Avx512),
+        Some(name) => VectorPath::ALL
+            .into_iter()
+            .find(|p| p.name() == name)
+            .ok_or_else(|| {
+                format!(
+                    "{OVERRIDE_VARIABLE}={name:?}: expected one of auto, avx512, avx2, baseline"
+                )
+            }),
+    }
+}
+
+/// The widest copy that is no wider than `widest` and that this processor has.
+fn widest_available(widest: VectorPath) -> VectorPath {
+    VectorPath::ALL
+        .into_iter()
+        .rev()
+        .find(|p| *p <= widest && p.available())
+        .unwrap_or(VectorPath::Baseline)
+}
+
+/// The copy this process uses: the widest that the processor has and `DUET_SIMD` allows (a
+/// value it does not know counts as `auto`; the command line refuses it first).
+pub fn vector_path() -> VectorPath {
+    static PATH: OnceLock<VectorPath> = OnceLock::new();
+    *PATH.get_or_init(|| widest_available(requested_path().unwrap_or(VectorPath::Avx512)))
+}
+
+/// Whether this processor has every feature the AVX2 copy is compiled for.
 pub fn avx2_available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
@@ -74,11 +102,26 @@ pub fn avx2_available() -> bool {
     false
 }
 
-/// A compiled copy of the per-cycle code, chosen by type so that each copy is built once. The
-/// AVX2 copy is the evaluation loop compiled for AVX2 and FMA, calling the AVX2 twins of the
-/// functions the baseline loop calls (each twin inlines the same body), with the controller's
-/// step and the robots' turn always inlined, which only the AVX2 copy gains from. FMA is never
-/// used to fuse: Rust does not contract `a * b + c`, so every copy gives the baseline's bits.
+/// Whether this processor has every feature the AVX-512 copy is compiled for.
+pub fn avx512_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        avx2_available()
+            && is_x86_feature_detected!("avx512f")
+            && is_x86_feature_detected!("avx512vl")
+            && is_x86_feature_detected!("avx512dq")
+            && is_x86_feature_detected!("avx512bw")
+            && is_x86_feature_detected!("avx512cd")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// The per-cycle code of a copy of the loop, chosen by type. The vector copies are the
+/// evaluation loop compiled for their target features with every per-cycle body inlined into
+/// it, the controller's step and the robots' turn included, which only they gain from. FMA is
+/// never used to fuse: Rust does not contract `a * b + c`, so every copy gives the baseline's
+/// bits.
 pub(crate) trait Isa {
     /// Both robots' readings, robot 0's first.
     fn read_both(sensors: &Sensors, world: &World, rng: &mut Stream) -> [Readings; 2];
@@ -136,45 +179,127 @@ impl Isa for Baseline {
     }
 }
 
-/// The AVX2 copy. It may only be used in code reached after [`avx2_available`] said yes.
-#[cfg(target_arch = "x86_64")]
-pub(crate) enum Avx2 {}
+/// Defines a function twice, once for each vector copy of the loop: the first name compiled
+/// for AVX2 and FMA, the second for those and AVX-512 (the features `evaluate_avx2` and
+/// `evaluate_avx512` are compiled for). The body is the same always-inlined code. A boundary
+/// with its own features, inlined later, compiles better than inlining the body straight into
+/// the loop: 1.2% fewer instructions in the AVX2 copy.
+macro_rules! vector_twins {
+    ($(#[$attr:meta])* $vis:vis unsafe fn [$avx2:ident, $avx512:ident] $($rest:tt)*) => {
+        $crate::cpu::vector_twins!(@both [$(#[$attr])*] [$vis unsafe] $avx2 $avx512 $($rest)*);
+    };
+    ($(#[$attr:meta])* $vis:vis fn [$avx2:ident, $avx512:ident] $($rest:tt)*) => {
+        $crate::cpu::vector_twins!(@both [$(#[$attr])*] [$vis] $avx2 $avx512 $($rest)*);
+    };
+    (@both [$($attr:tt)*] [$($head:tt)*] $avx2:ident $avx512:ident $($rest:tt)*) => {
+        $($attr)*
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx,avx2,fma")]
+        $($head)* fn $avx2 $($rest)*
 
-// SAFETY (every block below): `Avx2` is only used after `avx2_available`, so the processor has
-// the features its twins are compiled for.
-#[cfg(target_arch = "x86_64")]
-impl Isa for Avx2 {
-    #[inline(always)]
-    fn read_both(sensors: &Sensors, world: &World, rng: &mut Stream) -> [Readings; 2] {
-        unsafe { sensors.read_both_avx2(world, rng) }
+        $($attr)*
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx,avx2,fma,avx512f,avx512vl,avx512dq,avx512bw,avx512cd")]
+        $($head)* fn $avx512 $($rest)*
+    };
+}
+pub(crate) use vector_twins;
+
+/// The two vector copies' per-cycle code: each calls its own twins ([`vector_twins`]), whose
+/// bodies are the same. They may only be used in code reached after [`avx2_available`] (and
+/// for `Avx512`, [`avx512_available`]) said yes.
+macro_rules! vector_isa {
+    ($isa:ident: $read:ident, $act:ident, $step:ident, $rules:ident, $score:ident) => {
+        #[cfg(target_arch = "x86_64")]
+        pub(crate) enum $isa {}
+
+        // SAFETY (every block below): the type is only used after the processor was found to
+        // have the features its twins are compiled for.
+        #[cfg(target_arch = "x86_64")]
+        impl Isa for $isa {
+            #[inline(always)]
+            fn read_both(sensors: &Sensors, world: &World, rng: &mut Stream) -> [Readings; 2] {
+                unsafe { sensors.$read(world, rng) }
+            }
+            #[inline(always)]
+            fn act_both<C: Controller>(
+                controllers: &mut [C; 2],
+                readings: &[Readings; 2],
+                clamp: Option<bool>,
+            ) -> [Action; 2] {
+                unsafe { C::$act(controllers, readings, clamp) }
+            }
+            #[inline(always)]
+            fn move_world(
+                world: &mut World,
+                wheels: &Wheels,
+                speakers: [bool; 2],
+                rng: &mut Stream,
+            ) {
+                unsafe { world.$step(wheels, speakers, rng) }
+            }
+            // only ever called from the body of the world's twins, so compiled for them there
+            #[inline(always)]
+            fn turn_both(poses: &mut [Pose; 2], deltas: [f64; 2]) {
+                Pose::turn_both_inline(poses, deltas)
+            }
+            #[inline(always)]
+            fn apply_rules(
+                trial: &mut TrialState,
+                world: &mut World,
+                rules: &TrialRules,
+            ) -> Option<Outcome> {
+                unsafe { trial.$rules(world, rules) }
+            }
+            #[inline(always)]
+            fn score_cycle(scorer: &mut TrialScorer, seq: &Sequence, phase: Phase, sc: [bool; 2]) {
+                unsafe { scorer.$score(seq, phase, sc) }
+            }
+        }
+    };
+}
+
+vector_isa!(Avx2: read_both_avx2, act_both_avx2, step_avx2, after_step_avx2, after_cycle_avx2);
+vector_isa!(
+    Avx512: read_both_avx512,
+    act_both_avx512,
+    step_avx512,
+    after_step_avx512,
+    after_cycle_avx512
+);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_setting_names_the_widest_copy_allowed() {
+        assert_eq!(parse_request(None), Ok(VectorPath::Avx512));
+        assert_eq!(parse_request(Some("auto")), Ok(VectorPath::Avx512));
+        for path in VectorPath::ALL {
+            assert_eq!(parse_request(Some(path.name())), Ok(path));
+        }
+        let complaint = parse_request(Some("avx9000")).unwrap_err();
+        assert!(complaint.contains("DUET_SIMD") && complaint.contains("avx9000"));
     }
-    #[inline(always)]
-    fn act_both<C: Controller>(
-        controllers: &mut [C; 2],
-        readings: &[Readings; 2],
-        clamp: Option<bool>,
-    ) -> [Action; 2] {
-        unsafe { C::act_both_avx2(controllers, readings, clamp) }
-    }
-    #[inline(always)]
-    fn move_world(world: &mut World, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
-        unsafe { world.step_avx2(wheels, speakers, rng) }
-    }
-    // only ever called from the body of `World::step_avx2`, so compiled for AVX2 there
-    #[inline(always)]
-    fn turn_both(poses: &mut [Pose; 2], deltas: [f64; 2]) {
-        Pose::turn_both_inline(poses, deltas)
-    }
-    #[inline(always)]
-    fn apply_rules(
-        trial: &mut TrialState,
-        world: &mut World,
-        rules: &TrialRules,
-    ) -> Option<Outcome> {
-        unsafe { trial.after_step_avx2(world, rules) }
-    }
-    #[inline(always)]
-    fn score_cycle(scorer: &mut TrialScorer, seq: &Sequence, phase: Phase, sc: [bool; 2]) {
-        unsafe { scorer.after_cycle_avx2(seq, phase, sc) }
+
+    #[test]
+    fn the_copy_chosen_is_never_wider_than_asked_nor_than_the_processor_has() {
+        assert_eq!(widest_available(VectorPath::Baseline), VectorPath::Baseline);
+        for asked in VectorPath::ALL {
+            let chosen = widest_available(asked);
+            assert!(
+                chosen <= asked && chosen.available(),
+                "{asked:?} gave {chosen:?}"
+            );
+            // nothing wider that is allowed was left unused
+            assert!(VectorPath::ALL
+                .into_iter()
+                .all(|p| p <= chosen || p > asked || !p.available()));
+        }
+        assert_eq!(
+            avx512_available(),
+            widest_available(VectorPath::Avx512) == VectorPath::Avx512
+        );
     }
 }

@@ -13,7 +13,7 @@ use pyo3::types::PyDict;
 
 use crate::errors::IntoPyResult;
 
-/// "avx2" or "baseline": the compiled copy of the evaluation loop this process runs.
+/// "avx512", "avx2" or "baseline": the compiled copy of the evaluation loop this process runs.
 #[pyfunction]
 fn vector_path() -> &'static str {
     duet_core::cpu::vector_path().name()
@@ -22,7 +22,7 @@ fn vector_path() -> &'static str {
 /// What is wrong with the DUET_SIMD setting, if anything.
 #[pyfunction]
 fn simd_setting_problem() -> Option<String> {
-    duet_core::cpu::forced_baseline().err()
+    duet_core::cpu::requested_path().err()
 }
 
 /// The paper preset as JSON.

@@ -317,7 +317,10 @@ mod avx2 {
             _mm256_add_pd(first_four(&b.y), first_four(bb)),
             _mm256_add_pd(last_two(&a.y, &b.y), last_two(ba, bb)),
         ];
-        store(sums.map(|s| sigmoid_quad(s)), &mut a.firing, &mut b.firing);
+        // no closure: both vector copies would share it, out of line and without AVX
+        let [s0, s1, s2] = sums;
+        let firing = [sigmoid_quad(s0), sigmoid_quad(s1), sigmoid_quad(s2)];
+        store(firing, &mut a.firing, &mut b.firing);
     }
 }
 

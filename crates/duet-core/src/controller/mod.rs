@@ -62,24 +62,24 @@ pub trait Controller {
         ]
     }
 
-    /// [`Controller::act_both`] compiled for AVX2 and FMA, for the AVX2 copy of the evaluation
-    /// loop ([`crate::cpu`]); the default calls the portable `act_both`. An implementation
-    /// whose `act_both` is costly overrides it with the same body, inlined.
-    ///
-    /// # Safety
-    /// The processor must have AVX2 and FMA ([`crate::cpu::avx2_available`]).
-    #[doc(hidden)]
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx,avx2,fma")]
-    unsafe fn act_both_avx2(
-        controllers: &mut [Self; 2],
-        readings: &[Readings; 2],
-        clamp: Option<bool>,
-    ) -> [Action; 2]
-    where
-        Self: Sized,
-    {
-        Self::act_both(controllers, readings, clamp)
+    crate::cpu::vector_twins! {
+        /// [`Controller::act_both`] compiled for a vector copy of the evaluation loop
+        /// ([`crate::cpu`]); the default calls the portable `act_both`. An implementation
+        /// whose `act_both` is costly overrides both twins with the same body, inlined.
+        ///
+        /// # Safety
+        /// The processor must have the copy's features ([`crate::cpu::VectorPath::available`]).
+        #[doc(hidden)]
+        unsafe fn [act_both_avx2, act_both_avx512](
+            controllers: &mut [Self; 2],
+            readings: &[Readings; 2],
+            clamp: Option<bool>,
+        ) -> [Action; 2]
+        where
+            Self: Sized,
+        {
+            Self::act_both(controllers, readings, clamp)
+        }
     }
 
     /// Internal state worth recording: MC's cell potentials for the evolved network.

@@ -114,15 +114,16 @@ impl Controller for Network {
         Self::act_pair::<false>(nets, r, clamp)
     }
 
-    // the body always inlined here; the portable copy runs faster leaving it to the compiler
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx,avx2,fma")]
-    unsafe fn act_both_avx2(
-        nets: &mut [Self; 2],
-        r: &[Readings; 2],
-        clamp: Option<bool>,
-    ) -> [Action; 2] {
-        Self::act_pair::<true>(nets, r, clamp)
+    crate::cpu::vector_twins! {
+        // the body always inlined here; the portable copy runs faster leaving it to the
+        // compiler
+        unsafe fn [act_both_avx2, act_both_avx512](
+            nets: &mut [Self; 2],
+            r: &[Readings; 2],
+            clamp: Option<bool>,
+        ) -> [Action; 2] {
+            Self::act_pair::<true>(nets, r, clamp)
+        }
     }
 
     fn neurons(&self) -> [f64; 6] {

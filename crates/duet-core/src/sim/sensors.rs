@@ -104,15 +104,19 @@ impl Sensors {
         self.read_with::<false>(world, i, rng)
     }
 
-    /// Both robots' readings, robot 0's first as [`Sensors::read`] takes them, compiled for
-    /// AVX2 with each robot's first four rays cast in one register; the same bits. In one
-    /// function, the second robot's casts overlap the first's noise draws. Callers must have
-    /// checked [`crate::cpu::avx2_available`].
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx,avx2,fma")]
-    pub(crate) fn read_both_avx2(&self, world: &World, rng: &mut Stream) -> [Readings; 2] {
-        let first = self.read_with::<true>(world, 0, rng);
-        [first, self.read_with::<true>(world, 1, rng)]
+    crate::cpu::vector_twins! {
+        /// Both robots' readings, robot 0's first as [`Sensors::read`] takes them, compiled
+        /// for a vector copy with each robot's first four rays cast in one register; the same
+        /// bits. In one function, the second robot's casts overlap the first's noise draws.
+        /// Callers must have checked that the processor has the copy's features.
+        pub(crate) fn [read_both_avx2, read_both_avx512](
+            &self,
+            world: &World,
+            rng: &mut Stream,
+        ) -> [Readings; 2] {
+            let first = self.read_with::<true>(world, 0, rng);
+            [first, self.read_with::<true>(world, 1, rng)]
+        }
     }
 
     #[inline(always)]

@@ -223,11 +223,17 @@ impl World {
         self.step_inline::<Baseline>(wheels, speakers, rng)
     }
 
-    /// [`World::step`] compiled for AVX2 (see [`crate::cpu`]).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx,avx2,fma")]
-    pub(crate) fn step_avx2(&mut self, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
-        self.step_inline::<crate::cpu::Avx2>(wheels, speakers, rng)
+    crate::cpu::vector_twins! {
+        /// [`World::step`] compiled for a vector copy (see [`crate::cpu`]); both turn the
+        /// robots as the AVX2 copy does.
+        pub(crate) fn [step_avx2, step_avx512](
+            &mut self,
+            wheels: &Wheels,
+            speakers: [bool; 2],
+            rng: &mut Stream,
+        ) {
+            self.step_inline::<crate::cpu::Avx2>(wheels, speakers, rng)
+        }
     }
 
     #[inline(always)]

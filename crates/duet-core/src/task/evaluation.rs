@@ -6,9 +6,9 @@ use rayon::prelude::*;
 
 use crate::config::Config;
 use crate::controller::{Controller, Genotype, Network};
+use crate::cpu::{self, Baseline, Isa, VectorPath};
 #[cfg(target_arch = "x86_64")]
-use crate::cpu::{self, Avx2, VectorPath};
-use crate::cpu::{Baseline, Isa};
+use crate::cpu::{Avx2, Avx512};
 use crate::rng::{Stream, StreamKey};
 use crate::sim::sensors::SI;
 use crate::sim::{Environment, Phase, Side};
@@ -95,8 +95,8 @@ pub fn evaluate_group<C: Controller>(
     evaluate_group_with(config, controllers, key, order, &Intervention::NONE, trace)
 }
 
-/// [`evaluate_group`] under an intervention. Runs the AVX2 copy of the loop where the
-/// processor has it ([`crate::cpu`]); both copies give the same bits.
+/// [`evaluate_group`] under an intervention. Runs the widest vector copy of the loop the
+/// processor has ([`crate::cpu`]); every copy gives the same bits.
 pub fn evaluate_group_with<C: Controller>(
     config: &Config,
     controllers: &mut [C; 2],
@@ -105,11 +105,41 @@ pub fn evaluate_group_with<C: Controller>(
     intervention: &Intervention,
     trace: Option<&mut Trace>,
 ) -> Evaluation {
+    evaluate_on_path(
+        cpu::vector_path(),
+        config,
+        controllers,
+        key,
+        order,
+        intervention,
+        trace,
+    )
+}
+
+/// [`evaluate_group_with`] on a given copy of the loop, which the processor must have
+/// ([`VectorPath::available`]).
+fn evaluate_on_path<C: Controller>(
+    path: VectorPath,
+    config: &Config,
+    controllers: &mut [C; 2],
+    key: StreamKey,
+    order: &[Environment],
+    intervention: &Intervention,
+    trace: Option<&mut Trace>,
+) -> Evaluation {
     #[cfg(target_arch = "x86_64")]
-    if cpu::vector_path() == VectorPath::Avx2 {
-        // SAFETY: the processor has what `evaluate_avx2` is compiled for
-        return unsafe { evaluate_avx2(config, controllers, key, order, intervention, trace) };
+    match path {
+        // SAFETY (both): the processor has what the copy is compiled for
+        VectorPath::Avx512 => {
+            return unsafe { evaluate_avx512(config, controllers, key, order, intervention, trace) }
+        }
+        VectorPath::Avx2 => {
+            return unsafe { evaluate_avx2(config, controllers, key, order, intervention, trace) }
+        }
+        VectorPath::Baseline => {}
     }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = path;
     evaluate_on::<C, Baseline>(config, controllers, key, order, intervention, trace)
 }
 
@@ -125,6 +155,22 @@ fn evaluate_avx2<C: Controller>(
     trace: Option<&mut Trace>,
 ) -> Evaluation {
     evaluate_on::<C, Avx2>(config, controllers, key, order, intervention, trace)
+}
+
+/// The same loop compiled with AVX-512 as well (x86-64-v4): the compiler then has 32 vector
+/// registers, masks and AVX-512's instructions at 128 and 256 bits, and spills less. No
+/// 512-bit arithmetic is asked for. The baseline's bits ([`crate::cpu`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2,fma,avx512f,avx512vl,avx512dq,avx512bw,avx512cd")]
+fn evaluate_avx512<C: Controller>(
+    config: &Config,
+    controllers: &mut [C; 2],
+    key: StreamKey,
+    order: &[Environment],
+    intervention: &Intervention,
+    trace: Option<&mut Trace>,
+) -> Evaluation {
+    evaluate_on::<C, Avx512>(config, controllers, key, order, intervention, trace)
 }
 
 #[inline(always)]
@@ -325,8 +371,12 @@ mod tests {
     }
 
     #[test]
-    fn both_compiled_copies_of_the_loop_give_the_same_bits() {
-        if !cpu::avx2_available() {
+    fn every_compiled_copy_of_the_loop_gives_the_bits_of_the_portable_one() {
+        let vector: Vec<VectorPath> = [VectorPath::Avx2, VectorPath::Avx512]
+            .into_iter()
+            .filter(|p| p.available())
+            .collect();
+        if vector.is_empty() {
             eprintln!("this processor has no AVX2: only the baseline copy can run here");
             return;
         }
@@ -342,28 +392,26 @@ mod tests {
             let net = Network::from_genotype(genes, &config);
             for intervention in [Intervention::NONE, deaf] {
                 let key = StreamKey::new(3, 5, n as u64, 0);
-                let run = |avx2: bool, trace: Option<&mut Trace>| {
+                let run = |path: VectorPath, trace: Option<&mut Trace>| {
                     let nets = &mut [net, net];
-                    if avx2 {
-                        // SAFETY: the processor has AVX2 and FMA (checked above)
-                        unsafe { evaluate_avx2(&config, nets, key, &order, &intervention, trace) }
-                    } else {
-                        evaluate_on::<_, Baseline>(&config, nets, key, &order, &intervention, trace)
-                    }
+                    evaluate_on_path(path, &config, nets, key, &order, &intervention, trace)
                 };
-                let mut traces = [Trace::default(), Trace::default()];
-                let [ta, tb] = &mut traces;
-                let (base, base_traced) = (run(false, None), run(false, Some(ta)));
-                let (avx2, avx2_traced) = (run(true, None), run(true, Some(tb)));
-                assert_eq!(
-                    base.fitness.to_bits(),
-                    avx2.fitness.to_bits(),
-                    "genotype {n}"
-                );
-                assert_eq!(base, avx2, "genotype {n}");
-                assert_eq!(base, base_traced);
-                assert_eq!(avx2, avx2_traced);
-                assert_eq!(traces[0], traces[1], "genotype {n}");
+                let mut base_trace = Trace::default();
+                let base = run(VectorPath::Baseline, None);
+                assert_eq!(base, run(VectorPath::Baseline, Some(&mut base_trace)));
+                for &path in &vector {
+                    let mut trace = Trace::default();
+                    let (plain, traced) = (run(path, None), run(path, Some(&mut trace)));
+                    let copy = path.name();
+                    assert_eq!(
+                        base.fitness.to_bits(),
+                        plain.fitness.to_bits(),
+                        "{copy} {n}"
+                    );
+                    assert_eq!(base, plain, "{copy}, genotype {n}");
+                    assert_eq!(plain, traced, "{copy}, genotype {n}");
+                    assert_eq!(base_trace, trace, "{copy}, genotype {n}");
+                }
                 phase_two_cycles += base.trials.iter().map(|t| t.phase_two_cycles).sum::<u32>();
             }
         }

@@ -192,11 +192,16 @@ impl TrialScorer {
         self.after_cycle_inline(seq, phase_during, sc)
     }
 
-    /// [`TrialScorer::after_cycle`] compiled for AVX2 (see [`crate::cpu`]).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx,avx2,fma")]
-    pub(crate) fn after_cycle_avx2(&mut self, seq: &Sequence, phase_during: Phase, sc: [bool; 2]) {
-        self.after_cycle_inline(seq, phase_during, sc)
+    crate::cpu::vector_twins! {
+        /// [`TrialScorer::after_cycle`] compiled for a vector copy (see [`crate::cpu`]).
+        pub(crate) fn [after_cycle_avx2, after_cycle_avx512](
+            &mut self,
+            seq: &Sequence,
+            phase_during: Phase,
+            sc: [bool; 2],
+        ) {
+            self.after_cycle_inline(seq, phase_during, sc)
+        }
     }
 
     #[inline(always)]

@@ -94,15 +94,15 @@ impl TrialState {
         self.after_step_inline(world, rules)
     }
 
-    /// [`TrialState::after_step`] compiled for AVX2 (see [`crate::cpu`]).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx,avx2,fma")]
-    pub(crate) fn after_step_avx2(
-        &mut self,
-        world: &mut World,
-        rules: &TrialRules,
-    ) -> Option<Outcome> {
-        self.after_step_inline(world, rules)
+    crate::cpu::vector_twins! {
+        /// [`TrialState::after_step`] compiled for a vector copy (see [`crate::cpu`]).
+        pub(crate) fn [after_step_avx2, after_step_avx512](
+            &mut self,
+            world: &mut World,
+            rules: &TrialRules,
+        ) -> Option<Outcome> {
+            self.after_step_inline(world, rules)
+        }
     }
 
     #[inline(always)]
