@@ -12,7 +12,7 @@ if ! command -v chromium >/dev/null 2>&1; then
   fi
 fi
 pip install -e ".[test]"
-# on a processor with AVX2 this checks both compiled copies of the evaluation loop against
-# each other, bit for bit (duet_core::cpu)
+# this checks every compiled copy of the evaluation loop the processor can run against the
+# portable one, bit for bit (duet_core::cpu)
 cargo test --workspace --release
 python -m pytest
