@@ -1,7 +1,8 @@
 //! Times generations of the paper preset:
 //! `cargo run --release --example generation -- [GENS] [THREADS] [bench | POPULATION_FILE]`;
 //! with `bench` it starts from the fixed evolved population that `duet bench` uses, with a
-//! file from that population (little-endian f64 rows of 67 genes, as a store's checkpoint).
+//! file from the population in it (little-endian f64 rows of 67 genes, as a store's
+//! checkpoint).
 
 use std::time::Instant;
 
@@ -22,7 +23,7 @@ fn main() {
             "bench" => {
                 include_bytes!("../../../python/acoustic_duet/data/bench_population.f64").to_vec()
             }
-            path => std::fs::read(path).expect("a population file of little-endian f64 rows of 67"),
+            path => std::fs::read(path).unwrap_or_else(|e| panic!("population file {path}: {e}")),
         };
         let pop = raw
             .chunks_exact(8 * 67)

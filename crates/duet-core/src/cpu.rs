@@ -30,6 +30,8 @@ pub enum VectorPath {
 
 impl VectorPath {
     pub const ALL: [VectorPath; 3] = [VectorPath::Baseline, VectorPath::Avx2, VectorPath::Avx512];
+    /// What `auto` allows.
+    pub const WIDEST: VectorPath = VectorPath::Avx512;
 
     pub fn name(self) -> &'static str {
         match self {
@@ -62,7 +64,7 @@ pub fn requested_path() -> Result<VectorPath, String> {
 
 fn parse_request(value: Option<&str>) -> Result<VectorPath, String> {
     match value {
-        None | Some("auto") => Ok(VectorPath::Avx512),
+        None | Some("auto") => Ok(VectorPath::WIDEST),
         Some(name) => VectorPath::ALL
             .into_iter()
             .find(|p| p.name() == name)
@@ -87,7 +89,7 @@ fn widest_available(widest: VectorPath) -> VectorPath {
 /// value it does not know counts as `auto`; the command line refuses it first).
 pub fn vector_path() -> VectorPath {
     static PATH: OnceLock<VectorPath> = OnceLock::new();
-    *PATH.get_or_init(|| widest_available(requested_path().unwrap_or(VectorPath::Avx512)))
+    *PATH.get_or_init(|| widest_available(requested_path().unwrap_or(VectorPath::WIDEST)))
 }
 
 /// Whether this processor has every feature the AVX2 copy is compiled for.
@@ -103,7 +105,7 @@ pub fn avx2_available() -> bool {
 }
 
 /// Whether this processor has every feature the AVX-512 copy is compiled for.
-pub fn avx512_available() -> bool {
+fn avx512_available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         avx2_available()
@@ -180,8 +182,9 @@ impl Isa for Baseline {
 }
 
 /// Defines a function twice, once for each vector copy of the loop: the first name compiled
-/// for AVX2 and FMA, the second for those and AVX-512 (the features `evaluate_avx2` and
-/// `evaluate_avx512` are compiled for). The body is the same always-inlined code. A boundary
+/// for AVX2 and FMA, the second for those and AVX-512 (F, VL, DQ, BW, CD). The only place the
+/// two copies' features are written: `evaluate_avx2` and `evaluate_avx512` are twins too. The
+/// body is the same always-inlined code. A boundary
 /// with its own features, inlined later, compiles better than inlining the body straight into
 /// the loop: 1.2% fewer instructions in the AVX2 copy.
 macro_rules! vector_twins {

@@ -64,7 +64,7 @@ impl Network {
         // SAFETY: as above
         let wheels = if AVX {
             let sensed = [0, 1].map(|i| first_inputs(&r[i]));
-            let sc_inputs = sc.map(|s| if s { 1.0 } else { 0.0 });
+            let sc_inputs = sc.map(sc_input);
             unsafe { Reactive::wheels_both_avx2([&a.mm, &b.mm], sensed, sc_inputs, a.max_speed) }
         } else {
             portable()
@@ -90,8 +90,18 @@ fn first_inputs(r: &Readings) -> &[f64; INPUTS - 1] {
 fn mm_inputs(r: &Readings, sc: bool) -> [f64; INPUTS] {
     let mut inputs = [0.0; INPUTS];
     inputs[..INPUTS - 1].copy_from_slice(first_inputs(r));
-    inputs[INPUTS - 1] = if sc { 1.0 } else { 0.0 };
+    inputs[INPUTS - 1] = sc_input(sc);
     inputs
+}
+
+/// MM's last input, Sc as a number.
+#[inline(always)]
+fn sc_input(sc: bool) -> f64 {
+    if sc {
+        1.0
+    } else {
+        0.0
+    }
 }
 
 impl Controller for Network {

@@ -131,10 +131,14 @@ fn evaluate_on_path<C: Controller>(
     match path {
         // SAFETY (both): the processor has what the copy is compiled for
         VectorPath::Avx512 => {
-            return unsafe { evaluate_avx512(config, controllers, key, order, intervention, trace) }
+            return unsafe {
+                evaluate_avx512::<C, Avx512>(config, controllers, key, order, intervention, trace)
+            }
         }
         VectorPath::Avx2 => {
-            return unsafe { evaluate_avx2(config, controllers, key, order, intervention, trace) }
+            return unsafe {
+                evaluate_avx2::<C, Avx2>(config, controllers, key, order, intervention, trace)
+            }
         }
         VectorPath::Baseline => {}
     }
@@ -143,34 +147,20 @@ fn evaluate_on_path<C: Controller>(
     evaluate_on::<C, Baseline>(config, controllers, key, order, intervention, trace)
 }
 
-/// The evaluation loop compiled for AVX2 and FMA, with the baseline's bits ([`crate::cpu`]).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx,avx2,fma")]
-fn evaluate_avx2<C: Controller>(
-    config: &Config,
-    controllers: &mut [C; 2],
-    key: StreamKey,
-    order: &[Environment],
-    intervention: &Intervention,
-    trace: Option<&mut Trace>,
-) -> Evaluation {
-    evaluate_on::<C, Avx2>(config, controllers, key, order, intervention, trace)
-}
-
-/// The same loop compiled with AVX-512 as well (x86-64-v4): the compiler then has 32 vector
-/// registers, masks and AVX-512's instructions at 128 and 256 bits, and spills less. No
-/// 512-bit arithmetic is asked for. The baseline's bits ([`crate::cpu`]).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx,avx2,fma,avx512f,avx512vl,avx512dq,avx512bw,avx512cd")]
-fn evaluate_avx512<C: Controller>(
-    config: &Config,
-    controllers: &mut [C; 2],
-    key: StreamKey,
-    order: &[Environment],
-    intervention: &Intervention,
-    trace: Option<&mut Trace>,
-) -> Evaluation {
-    evaluate_on::<C, Avx512>(config, controllers, key, order, intervention, trace)
+crate::cpu::vector_twins! {
+    /// The evaluation loop compiled for a vector copy's features, with the baseline's bits
+    /// ([`crate::cpu`]). `I` is that copy's `Isa`, `Avx2` or `Avx512`, whose twins are compiled
+    /// for the same features and so inline here.
+    fn [evaluate_avx2, evaluate_avx512]<C: Controller, I: Isa>(
+        config: &Config,
+        controllers: &mut [C; 2],
+        key: StreamKey,
+        order: &[Environment],
+        intervention: &Intervention,
+        trace: Option<&mut Trace>,
+    ) -> Evaluation {
+        evaluate_on::<C, I>(config, controllers, key, order, intervention, trace)
+    }
 }
 
 #[inline(always)]
