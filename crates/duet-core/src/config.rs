@@ -76,6 +76,10 @@ config_section! {
             "Smallest lever arm used when converting a push into a rotation (avoids dividing by ~0 at the pivot).";
         sweep_halvings: u32 = 8, "", "chosen",
             "How many times a rotation step that would sweep the bar into a robot is halved before it is dropped.";
+        min_lever_sum: f64 = 0.0, "cm", "chosen",
+            "Hinge friction in units of one robot's push: the door turns only while the two pushers' distances from the pivot add up to at least this (0: any two pushers turn it, the paper preset).";
+        friction: f64 = 0.0, "mu", "chosen",
+            "Robot-bar contact friction: a pressing robot's motion along the bar is cut by mu times its motion into the bar, so within that cone it does not slide (0: frictionless, the paper preset).";
     }
 }
 
@@ -140,6 +144,8 @@ config_section! {
             "Placement draws |y| uniformly in [place_y_min, place_y_max], one robot per side.";
         place_y_max: f64 = 20.0, "cm", "chosen",
             "See place_y_min.";
+        trial_and_error: String = "touch".to_string(), "", "chosen",
+            "What ends a trial as trial-and-error in phase 2: a robot that has touched both arms of the door (touch, the paper preset) or pressed on both, i.e. touched each while driving into it (press).";
     }
 }
 
@@ -154,6 +160,8 @@ config_section! {
         gain_max: f64 = 13.0, "", "chosen", "See gain_min.";
         tau_log10_min: f64 = -1.0, "log10 s", "chosen", "Decay constants map to 10^x for x linear in [tau_log10_min, tau_log10_max] (0.1 s to 100 s).";
         tau_log10_max: f64 = 2.0, "log10 s", "chosen", "See tau_log10_min.";
+        sc_source: String = "network".to_string(), "", "chosen",
+            "Where MM's Sc comes from: network (MC's neuron 6, the paper) or oracle (the right category of the trial's environment at every cycle, 1 in E10/E01 and 0 in E00/E11; MC still runs and drives the speaker), to study MM's part of the task alone.";
     }
 }
 
@@ -257,6 +265,61 @@ impl CategorisationSpan {
     }
 }
 
+/// Where MM's Sc comes from (MODEL 4.6, the `controller.sc_source` field).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ScSource {
+    Network,
+    Oracle,
+}
+
+impl ScSource {
+    pub fn parse(name: &str) -> Result<Self, Error> {
+        match name {
+            "network" => Ok(Self::Network),
+            "oracle" => Ok(Self::Oracle),
+            other => Err(Error::invalid(
+                "controller.sc_source",
+                format!("{other:?}"),
+                "one of network, oracle",
+            )),
+        }
+    }
+}
+
+/// What counts as working an arm of the door for trial-and-error (the `trial.trial_and_error`
+/// field).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrialAndErrorRule {
+    Touch,
+    Press,
+}
+
+impl TrialAndErrorRule {
+    pub fn parse(name: &str) -> Result<Self, Error> {
+        match name {
+            "touch" => Ok(Self::Touch),
+            "press" => Ok(Self::Press),
+            other => Err(Error::invalid(
+                "trial.trial_and_error",
+                format!("{other:?}"),
+                "one of touch, press",
+            )),
+        }
+    }
+}
+
+fn non_negative(section: &str, name: &str, value: f64) -> Result<(), Error> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            format!("{section}.{name}"),
+            value,
+            "a finite number >= 0",
+        ))
+    }
+}
+
 fn positive(section: &str, name: &str, value: f64) -> Result<(), Error> {
     if value.is_finite() && value > 0.0 {
         Ok(())
@@ -335,6 +398,8 @@ impl Config {
         positive("door", "half_length", d.half_length)?;
         positive("door", "half_thickness", d.half_thickness)?;
         positive("door", "min_lever", d.min_lever)?;
+        non_negative("door", "min_lever_sum", d.min_lever_sum)?;
+        non_negative("door", "friction", d.friction)?;
         if !(d.touch_margin.is_finite() && d.touch_margin >= 0.0) {
             return Err(Error::invalid(
                 "door.touch_margin",
@@ -408,7 +473,9 @@ impl Config {
                 "a range that keeps robots off the end walls",
             ));
         }
+        TrialAndErrorRule::parse(&t.trial_and_error)?;
         let c = &self.controller;
+        ScSource::parse(&c.sc_source)?;
         for (name, lo, hi) in [
             ("weight", c.weight_min, c.weight_max),
             ("bias", c.bias_min, c.bias_max),

@@ -14,7 +14,12 @@ pub fn quiet() -> Config {
 
 /// A noise-free sequence with both robots placed by hand.
 pub fn scene(env: Environment, phase: Phase, poses: [Pose; 2]) -> Sequence {
-    let mut seq = Sequence::new(&quiet(), StreamKey::default(), env, phase);
+    scene_with(&quiet(), env, phase, poses)
+}
+
+/// [`scene`] under a given config.
+pub fn scene_with(config: &Config, env: Environment, phase: Phase, poses: [Pose; 2]) -> Sequence {
+    let mut seq = Sequence::new(config, StreamKey::default(), env, phase);
     // move robot 0 out of the way first so that any two valid poses can be set
     seq.world.poses = [Pose::new(0.0, -200.0, 0.0), Pose::new(0.0, 200.0, 0.0)];
     seq.place(0, poses[0]).unwrap();

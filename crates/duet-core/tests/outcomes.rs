@@ -4,7 +4,7 @@ mod common;
 
 use std::f64::consts::FRAC_PI_2;
 
-use common::{run_constant, scene};
+use common::{quiet, run_constant, scene, scene_with};
 use duet_core::sim::{Environment, Phase, Pose};
 use duet_core::task::Outcome;
 
@@ -43,6 +43,32 @@ fn touching_both_arms_in_phase_two_is_trial_and_error() {
     let (outcome, cycles) = run_constant(&mut seq, [AHEAD, STILL]);
     assert_eq!(outcome, Outcome::TrialAndError);
     assert_eq!(cycles, 7, "crosses s = 0 after 3 cm");
+}
+
+#[test]
+fn under_the_press_rule_brushing_along_both_arms_is_not_trial_and_error() {
+    let mut config = quiet();
+    config.trial.trial_and_error = "press".into();
+    // the same robot as above, driving along the bar without pushing into it
+    let mut seq = scene_with(
+        &config,
+        Environment::E10,
+        Phase::Two,
+        [Pose::new(-3.0, -6.35, 0.0), Pose::new(0.0, 30.0, 0.0)],
+    );
+    let (outcome, _) = run_constant(&mut seq, [AHEAD, STILL]);
+    assert_eq!(outcome, Outcome::Crash, "it reaches the east wall instead");
+    // pushing into the bar while crossing the pivot still is
+    let mut seq = scene_with(
+        &config,
+        Environment::E10,
+        Phase::Two,
+        [Pose::new(-3.0, -6.35, 0.2), Pose::new(0.0, 30.0, 0.0)],
+    );
+    assert_eq!(
+        run_constant(&mut seq, [AHEAD, STILL]).0,
+        Outcome::TrialAndError
+    );
 }
 
 #[test]

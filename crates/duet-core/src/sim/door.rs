@@ -25,13 +25,26 @@ impl Arm {
 
 /// A robot pressing on the bar this cycle.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Press {
+pub struct Press {
     /// Sign of the torque about the pivot (+1 anticlockwise).
     torque_sign: f64,
     /// Commanded displacement along the bar's normal, magnitude (cm).
     normal_push: f64,
+    /// Position of the contact point along the bar, from the pivot (cm, east positive).
+    along: f64,
     /// Distance of the contact point from the pivot, at least `min_lever` (cm).
     lever: f64,
+}
+
+impl Press {
+    /// The arm pressed on.
+    pub fn arm(&self) -> Arm {
+        if self.along > 0.0 {
+            Arm::East
+        } else {
+            Arm::West
+        }
+    }
 }
 
 /// Fixed door geometry and rules, derived once from the config.
@@ -46,6 +59,10 @@ pub struct Door {
     pub max_angle: f64,
     min_lever: f64,
     sweep_halvings: u32,
+    /// The two pushers' distances from the pivot must add up to this for the door to turn.
+    min_lever_sum: f64,
+    /// Robot-bar contact friction coefficient.
+    friction: f64,
 }
 
 impl Door {
@@ -59,7 +76,15 @@ impl Door {
             max_angle: c.door.max_angle_deg.to_radians(),
             min_lever: c.door.min_lever,
             sweep_halvings: c.door.sweep_halvings,
+            min_lever_sum: c.door.min_lever_sum,
+            friction: c.door.friction,
         }
+    }
+
+    /// Whether robots grip the bar they press on (`door.friction` > 0).
+    #[inline(always)]
+    pub fn has_friction(&self) -> bool {
+        self.friction != 0.0
     }
 
     #[inline(always)]
@@ -111,14 +136,27 @@ impl Door {
         Some(Press {
             torque_sign: torque.signum(),
             normal_push: displacement.dot(axis.dir.perp()).abs(),
+            along: s,
             lever: s.abs().max(self.min_lever),
         })
     }
 
-    /// The door's angle after this cycle's pushes. It turns only when both robots press with
-    /// the torque sign `rotation` allows, as far as the slower contact point goes, never past
-    /// `max_angle` and never sweeping into a robot's body.
+    /// How each robot presses on the bar this cycle, if it does.
     #[inline(always)]
+    pub fn presses(
+        &self,
+        axis: &CentredSegment,
+        centres: [Vec2; 2],
+        displacements: [Vec2; 2],
+    ) -> [Option<Press>; 2] {
+        // written out: `map` over the pair went through an out-of-line, portable `try_map`
+        [
+            self.press(axis, centres[0], displacements[0]),
+            self.press(axis, centres[1], displacements[1]),
+        ]
+    }
+
+    /// The door's angle after this cycle's pushes (see [`Door::turn`]).
     pub fn turned(
         &self,
         angle: f64,
@@ -127,16 +165,32 @@ impl Door {
         centres: [Vec2; 2],
         displacements: [Vec2; 2],
     ) -> f64 {
+        let presses = self.presses(axis, centres, displacements);
+        self.turn(angle, axis, rotation, centres, presses)
+    }
+
+    /// The door's angle after this cycle's `presses`. It turns only when both robots press
+    /// with the torque sign `rotation` allows and, with a hinge threshold, far enough from the
+    /// pivot together; as far as the slower contact point goes, never past `max_angle` and
+    /// never sweeping into a robot's body.
+    #[inline(always)]
+    pub fn turn(
+        &self,
+        angle: f64,
+        axis: &CentredSegment,
+        rotation: Rotation,
+        centres: [Vec2; 2],
+        presses: [Option<Press>; 2],
+    ) -> f64 {
         let sign = rotation.sign();
-        // written out: `map` over the pair went through an out-of-line, portable `try_map`
-        let presses = (
-            self.press(axis, centres[0], displacements[0]),
-            self.press(axis, centres[1], displacements[1]),
-        );
-        let (Some(a), Some(b)) = presses else {
+        let [Some(a), Some(b)] = presses else {
             return angle;
         };
         if a.torque_sign != sign || b.torque_sign != sign || angle * sign >= self.max_angle {
+            return angle;
+        }
+        // the hinge holds against two pushes too close to the pivot (MODEL 2.9)
+        if a.along.abs() + b.along.abs() < self.min_lever_sum {
             return angle;
         }
         let limit = sign * self.max_angle;
@@ -161,6 +215,27 @@ impl Door {
             let d = new.distance(p);
             d >= self.clearance - 1e-9 || d >= old.distance(p)
         })
+    }
+
+    /// A pressing robot's displacement after contact friction (MODEL 2.9): its motion along the
+    /// bar is cut by `friction` times its motion into the bar, so that within the friction cone
+    /// it does not slide. Without friction, or without a press, the displacement is unchanged.
+    #[inline(always)]
+    pub fn with_friction(&self, axis: &CentredSegment, press: Option<Press>, d: Vec2) -> Vec2 {
+        let Some(press) = press else {
+            return d;
+        };
+        if self.friction == 0.0 {
+            return d;
+        }
+        let along = d.dot(axis.dir);
+        let grip = self.friction * press.normal_push;
+        let kept = if along.abs() <= grip {
+            0.0
+        } else {
+            along - grip.copysign(along)
+        };
+        d - axis.dir * (along - kept)
     }
 
     /// Where a robot heading from `from` to `target` ends up when the bar blocks it: the part
@@ -281,6 +356,73 @@ mod tests {
             &d.axis(0.1),
             &[Vec2::new(-10.0, -6.3), Vec2::new(0.0, 40.0)]
         ));
+    }
+
+    fn door_with(min_lever_sum: f64, friction: f64) -> Door {
+        let mut c = Config::default();
+        c.door.min_lever_sum = min_lever_sum;
+        c.door.friction = friction;
+        Door::new(&c)
+    }
+
+    #[test]
+    fn a_hinge_threshold_holds_pushes_too_close_to_the_pivot() {
+        let d = door_with(20.0, 0.0);
+        let axis = d.axis(0.0);
+        let near = [Vec2::new(8.0, -6.3), Vec2::new(-8.0, 6.3)];
+        assert_eq!(
+            d.turned(0.0, &axis, Rotation::Anticlockwise, near, [UP, DOWN]),
+            0.0,
+            "8 + 8 cm is below the 20 cm threshold"
+        );
+        let far = [Vec2::new(12.0, -6.3), Vec2::new(-9.0, 6.3)];
+        let angle = d.turned(0.0, &axis, Rotation::Anticlockwise, far, [UP, DOWN]);
+        assert!((angle - 0.5 / 12.0).abs() < 1e-12, "{angle}");
+        // at zero the threshold is today's rule, to the bit
+        let free = door_with(0.0, 0.0);
+        assert_eq!(
+            free.turned(0.0, &axis, Rotation::Anticlockwise, near, [UP, DOWN]),
+            door().turned(0.0, &axis, Rotation::Anticlockwise, near, [UP, DOWN])
+        );
+    }
+
+    #[test]
+    fn friction_holds_a_press_within_its_cone_and_cuts_the_slide_beyond() {
+        let d = door_with(0.0, 0.5);
+        let axis = d.axis(0.0);
+        let p = Vec2::new(10.0, -6.3);
+        let press = |disp: Vec2| d.presses(&axis, [p, Vec2::new(0.0, 40.0)], [disp, UP])[0];
+        // along the bar 0.2, into it 0.5: within mu * n = 0.25, so no slide at all
+        let inside = Vec2::new(0.2, 0.5);
+        assert_eq!(
+            d.with_friction(&axis, press(inside), inside),
+            Vec2::new(0.0, 0.5)
+        );
+        // along 0.4: slides by the excess 0.4 - 0.25
+        let beyond = Vec2::new(-0.4, 0.5);
+        let out = d.with_friction(&axis, press(beyond), beyond);
+        assert!((out.x + 0.15).abs() < 1e-12 && out.y == 0.5, "{out:?}");
+        // moving away from the bar is not a press: nothing held
+        let away = Vec2::new(0.4, -0.5);
+        assert_eq!(press(away), None);
+        assert_eq!(d.with_friction(&axis, press(away), away), away);
+        // without friction nothing changes
+        let free = door();
+        assert!(!free.has_friction());
+        assert_eq!(free.with_friction(&axis, press(inside), inside), inside);
+    }
+
+    #[test]
+    fn a_press_names_the_arm_it_is_on() {
+        let d = door();
+        let axis = d.axis(0.0);
+        let [east, west] = d.presses(
+            &axis,
+            [Vec2::new(12.0, -6.3), Vec2::new(-3.0, 6.3)],
+            [UP, DOWN],
+        );
+        assert_eq!(east.map(|p| p.arm()), Some(Arm::East));
+        assert_eq!(west.map(|p| p.arm()), Some(Arm::West));
     }
 
     #[test]

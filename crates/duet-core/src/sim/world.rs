@@ -6,7 +6,7 @@ use crate::cpu::{Baseline, Isa};
 use crate::geometry::{clamp_symmetric, CentredSegment, Vec2};
 use crate::rng::Stream;
 use crate::sim::arena::{Arena, Environment, Phase};
-use crate::sim::door::Door;
+use crate::sim::door::{Arm, Door};
 use crate::sim::robot::{drive, Pose};
 use crate::sim::sensors::{Readings, Sensors};
 
@@ -40,6 +40,8 @@ pub struct World {
     pub poses: [Pose; 2],
     /// What each speaker did at the last cycle: the microphones hear it at this one.
     pub speakers: [bool; 2],
+    /// The arm each robot pressed on at the last step of phase 2, if any.
+    pub pressed: [Option<Arm>; 2],
 }
 
 impl World {
@@ -68,6 +70,7 @@ impl World {
             door_angle: 0.0,
             poses: [Pose::new(0.0, -far, 0.0), Pose::new(0.0, far, 0.0)],
             speakers: [false; 2],
+            pressed: [None; 2],
         }
     }
 
@@ -86,7 +89,7 @@ impl World {
     }
 
     /// The arm of the door robot `i` touches, if any.
-    pub fn touching_arm(&self, i: usize) -> Option<crate::sim::door::Arm> {
+    pub fn touching_arm(&self, i: usize) -> Option<Arm> {
         self.door
             .touching_arm(&self.door_axis, self.poses[i].position)
     }
@@ -238,19 +241,28 @@ impl World {
 
     #[inline(always)]
     fn step_inline<I: Isa>(&mut self, wheels: &Wheels, speakers: [bool; 2], rng: &mut Stream) {
-        let (d0, h0) = self.displacement(0, wheels[0], rng);
-        let (d1, h1) = self.displacement(1, wheels[1], rng);
-        if self.phase == Phase::Two {
+        let (mut d0, h0) = self.displacement(0, wheels[0], rng);
+        let (mut d1, h1) = self.displacement(1, wheels[1], rng);
+        let turning = self.phase == Phase::Two;
+        if turning || self.door.has_friction() {
             let centres = [self.poses[0].position, self.poses[1].position];
-            let angle = self.door.turned(
-                self.door_angle,
-                &self.door_axis,
-                self.environment.rotation(),
-                centres,
-                [d0, d1],
-            );
-            if angle != self.door_angle {
-                self.set_door_angle(angle);
+            let presses = self.door.presses(&self.door_axis, centres, [d0, d1]);
+            if self.door.has_friction() {
+                d0 = self.door.with_friction(&self.door_axis, presses[0], d0);
+                d1 = self.door.with_friction(&self.door_axis, presses[1], d1);
+            }
+            if turning {
+                self.pressed = [presses[0].map(|p| p.arm()), presses[1].map(|p| p.arm())];
+                let angle = self.door.turn(
+                    self.door_angle,
+                    &self.door_axis,
+                    self.environment.rotation(),
+                    centres,
+                    presses,
+                );
+                if angle != self.door_angle {
+                    self.set_door_angle(angle);
+                }
             }
         }
         for (i, d) in [d0, d1].into_iter().enumerate() {

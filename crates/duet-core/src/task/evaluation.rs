@@ -4,14 +4,14 @@
 
 use rayon::prelude::*;
 
-use crate::config::Config;
+use crate::config::{Config, ScSource};
 use crate::controller::{Controller, Genotype, Network};
 use crate::cpu::{self, Baseline, Isa, VectorPath};
 #[cfg(target_arch = "x86_64")]
 use crate::cpu::{Avx2, Avx512};
 use crate::rng::{Stream, StreamKey};
 use crate::sim::sensors::SI;
-use crate::sim::{Environment, Phase, Side};
+use crate::sim::{Environment, Phase, Rotation, Side};
 use crate::task::fitness::{FitnessParams, TrialScore, TrialScorer};
 use crate::task::record::{BrainState, Trace};
 use crate::task::sequence::Sequence;
@@ -173,6 +173,7 @@ fn evaluate_on<C: Controller, I: Isa>(
     mut trace: Option<&mut Trace>,
 ) -> Evaluation {
     let params = FitnessParams::new(config);
+    let oracle = ScSource::parse(&config.controller.sc_source) == Ok(ScSource::Oracle);
     let mut trials = Vec::with_capacity(order.len());
     let Some((&first, _)) = order.split_first() else {
         return Evaluation {
@@ -195,6 +196,11 @@ fn evaluate_on<C: Controller, I: Isa>(
         // each robot's intervention for this trial, looked up once rather than every cycle
         let deaf = sides.map(|s| intervention.deaf[s]);
         let mute = sides.map(|s| intervention.mute[s]);
+        // an intervention's clamp overrides the oracle's category (MODEL 4.6)
+        let clamp_sc = match intervention.clamp_sc {
+            None if oracle => Some(env.rotation() == Rotation::Anticlockwise),
+            clamp => clamp,
+        };
         let outcome = loop {
             let mut readings = seq.sense_with::<I>();
             for i in 0..2 {
@@ -202,7 +208,7 @@ fn evaluate_on<C: Controller, I: Isa>(
                     readings[i][SI] = 0.0;
                 }
             }
-            let mut actions = I::act_both(controllers, &readings, intervention.clamp_sc);
+            let mut actions = I::act_both(controllers, &readings, clamp_sc);
             for i in 0..2 {
                 actions[i].speaker &= !mute[i];
             }

@@ -1,7 +1,7 @@
 //! The rules of one trial (MODEL 5.1-5.4): zone timing and the phase switch, success, crash,
 //! trial-and-error and timeout.
 
-use crate::config::Config;
+use crate::config::{Config, TrialAndErrorRule};
 use crate::sim::{Phase, Side, World};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -36,6 +36,8 @@ pub struct TrialRules {
     pub max_cycles: u32,
     pub zone_cycles: u32,
     pub success_distance: f64,
+    /// Trial-and-error counts the arms pressed on rather than touched.
+    pub count_presses: bool,
 }
 
 impl TrialRules {
@@ -44,6 +46,8 @@ impl TrialRules {
             max_cycles: c.trial.max_cycles,
             zone_cycles: c.trial.zone_cycles,
             success_distance: c.trial.success_distance,
+            count_presses: TrialAndErrorRule::parse(&c.trial.trial_and_error)
+                == Ok(TrialAndErrorRule::Press),
         }
     }
 }
@@ -71,6 +75,7 @@ impl TrialState {
     pub fn begin(world: &mut World, start_phase: Phase) -> Self {
         world.phase = start_phase;
         world.set_door_angle(0.0);
+        world.pressed = [None; 2];
         let two = start_phase == Phase::Two;
         Self {
             cycle: 0,
@@ -111,7 +116,7 @@ impl TrialState {
         self.cycle += 1;
         let outcome = if world.crashed(0) || world.crashed(1) {
             Some(Outcome::Crash)
-        } else if world.phase == Phase::Two && self.touched_both_arms(world) {
+        } else if world.phase == Phase::Two && self.worked_both_arms(world, rules) {
             Some(Outcome::TrialAndError)
         } else if self.succeeded(world, 0, rules) && self.succeeded(world, 1, rules) {
             Some(Outcome::Success)
@@ -125,11 +130,17 @@ impl TrialState {
         outcome
     }
 
+    /// Whether a robot has touched (or, under the `press` rule, pressed on) both arms.
     #[inline(always)]
-    fn touched_both_arms(&mut self, world: &World) -> bool {
+    fn worked_both_arms(&mut self, world: &World, rules: &TrialRules) -> bool {
         let mut both = false;
         for i in 0..2 {
-            if let Some(arm) = world.touching_arm(i) {
+            let arm = if rules.count_presses {
+                world.pressed[i]
+            } else {
+                world.touching_arm(i)
+            };
+            if let Some(arm) = arm {
                 self.arms_touched[i] |= arm.bit();
             }
             both |= self.arms_touched[i] == 3;
