@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 import click
 
@@ -306,6 +307,37 @@ def post_evaluate_cmd(directory, run, which, repetitions, seed, threads, deafen,
     if export_path:
         summary.to_csv(export_path)
         click.echo(f"summary written to {export_path}")
+
+
+@cli.command()
+@click.argument("directories", nargs=-1, required=True, type=click.Path(file_okay=False))
+@click.option("--repetitions", default=10, show_default=True, type=click.IntRange(min=1),
+              help="Evaluations per order in each champion's post-evaluation (24 orders x repetitions x 4 trials).")
+@click.option("--every", default=50, show_default=True, type=click.IntRange(min=1),
+              help="Look for the first two-way group among every N-th generation's best.")
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(0, 2**63 - 1))
+@threads_option
+@click.option("--out", "out", type=click.Path(dir_okay=False),
+              help="Also write the per-run table (CSV) and, beside it, the per-condition table (.conditions.csv).")
+def screen(directories, repetitions, every, seed, threads, out) -> None:
+    """Classify every run's champion: two-way (>= 90 % in all four environments), both rotations
+    (>= 50 % in all four), one rotation or none; and when a two-way group first appeared."""
+    import pandas as pd
+
+    from .screen import condition_table, screen_store
+
+    runs = [r for d in directories for r in screen_store(d, repetitions, every, seed, threads)]
+    if not runs:
+        raise click.ClickException("no run in these stores has a stored generation yet")
+    per_run = pd.DataFrame([r.row() for r in runs])
+    table = condition_table(runs)
+    click.echo(per_run.to_string(index=False))
+    click.echo()
+    click.echo(table.to_string(index=False))
+    if out:
+        per_run.to_csv(out, index=False)
+        table.to_csv(str(Path(out).with_suffix("")) + ".conditions.csv", index=False)
+        click.echo(f"tables written to {out}")
 
 
 @cli.command()
