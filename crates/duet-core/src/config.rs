@@ -172,12 +172,13 @@ config_section! {
         phase2_weight: f64 = 0.6, "", "chosen", "Weight w_b of each robot's phase-2 score b_i (getting through the door to the far side).";
         categorisation_weight: f64 = 0.5, "", "paper", "Weight w_c of each robot's Sc score c_i (fraction of phase-2 cycles with Sc correct); 2 w_c = 1 is the paper's Fc <= 1.";
         phase2_shaping: String = "push_point".to_string(), "", "chosen",
-            "Partial phase-2 credit when a robot does not reach its goal: push_point, door or goal_distance (docs/model.md).";
+            "Partial phase-2 credit when a robot does not reach its goal: push_point, door, goal_distance or press_credit (docs/model.md).";
         categorisation_span: String = "to_cycle_900".to_string(), "", "chosen",
             "Cycles c_i is a fraction of: to_cycle_900 (t_c to cycle 900; after a success the rest count as right, after a crash or trial-and-error as wrong) or to_trial_end (only the phase-2 cycles the trial lasted) (docs/model.md).";
         push_point_along: f64 = 12.0, "cm", "chosen", "push_point shaping: distance of the push point from the pivot along the closed bar.";
         push_point_off: f64 = 6.3, "cm", "chosen", "push_point shaping: distance of the push point from the bar's axis.";
-        opening_target_deg: f64 = 60.0, "deg", "chosen", "push_point and door shaping: the opening credit is full at this door angle, and beyond counts from it.";
+        opening_target_deg: f64 = 60.0, "deg", "chosen", "push_point, door and press_credit shaping: the opening credit is full at this door angle, and beyond counts from it.";
+        press_cycles: u32 = 30, "cycles", "chosen", "press_credit shaping: an unbroken press of this long on the arm the environment needs, with its torque, earns the full press credit (3 s).";
     }
 }
 
@@ -224,20 +225,22 @@ pub enum Phase2Shaping {
     PushPoint,
     Door,
     GoalDistance,
+    PressCredit,
 }
 
 impl Phase2Shaping {
-    pub const NAMES: [&'static str; 3] = ["push_point", "door", "goal_distance"];
+    pub const NAMES: [&'static str; 4] = ["push_point", "door", "goal_distance", "press_credit"];
 
     pub fn parse(name: &str) -> Result<Self, Error> {
         match name {
             "push_point" => Ok(Self::PushPoint),
             "door" => Ok(Self::Door),
             "goal_distance" => Ok(Self::GoalDistance),
+            "press_credit" => Ok(Self::PressCredit),
             other => Err(Error::invalid(
                 "fitness.phase2_shaping",
                 format!("{other:?}"),
-                "one of push_point, door, goal_distance",
+                "one of push_point, door, goal_distance, press_credit",
             )),
         }
     }
@@ -508,6 +511,9 @@ impl Config {
         CategorisationSpan::parse(&f.categorisation_span)?;
         positive("fitness", "push_point_along", f.push_point_along)?;
         positive("fitness", "push_point_off", f.push_point_off)?;
+        if f.press_cycles == 0 {
+            return Err(Error::invalid("fitness.press_cycles", 0, "an integer >= 1"));
+        }
         if !(f.opening_target_deg > 0.0 && f.opening_target_deg <= d.max_angle_deg) {
             return Err(Error::invalid(
                 "fitness.opening_target_deg",

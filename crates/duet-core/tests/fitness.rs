@@ -218,3 +218,47 @@ fn one_rotation_groups_succeed_only_in_their_rotation_and_each_stone_scores_its_
     // environments (1) scores less than the one that is right where it fails (0)
     assert!(held_0 > held_1 + 0.15, "{held_0} vs {held_1}");
 }
+
+/// Both robots pressing square on the arms of `env`'s rotation (or the other's, `wrong`), the
+/// door held by a hinge threshold no pair can reach, to the timeout: each robot's b under the
+/// `press_credit` shaping.
+fn press_credit_at_timeout(env: Environment, wrong: bool) -> [f64; 2] {
+    use duet_core::sim::{Phase, Pose, Rotation};
+    use duet_core::task::{FitnessParams, Sequence, TrialScorer};
+    use std::f64::consts::FRAC_PI_2;
+
+    let mut config = Config::default();
+    config.noise.enabled = false;
+    config.fitness.phase2_shaping = "press_credit".into();
+    config.door.min_lever_sum = 100.0;
+    let anticlockwise = (env.rotation() == Rotation::Anticlockwise) != wrong;
+    let x = if anticlockwise { 12.0 } else { -12.0 };
+    let mut seq = Sequence::new(&config, StreamKey::default(), env, Phase::Two);
+    seq.world.poses = [Pose::new(0.0, -200.0, 0.0), Pose::new(0.0, 200.0, 0.0)];
+    seq.place(0, Pose::new(x, -8.3, FRAC_PI_2)).unwrap();
+    seq.place(1, Pose::new(-x, 8.3, -FRAC_PI_2)).unwrap();
+    let mut scorer = TrialScorer::begin(FitnessParams::new(&config), &seq);
+    loop {
+        let outcome = seq.step(&[[3.0, 3.0], [3.0, 3.0]], [false; 2]);
+        scorer.after_cycle(&seq, Phase::Two, [anticlockwise; 2]);
+        if let Some(o) = outcome {
+            assert_eq!(o, Outcome::Timeout);
+            break;
+        }
+    }
+    scorer.finish(&seq).robots.map(|r| r.b)
+}
+
+#[test]
+fn the_press_credit_pays_for_pressing_the_needed_arm_alone() {
+    for env in Environment::ALL {
+        // at the push point, pressing all trial long; the door never opens
+        for b in press_credit_at_timeout(env, false) {
+            assert!((b - 0.2 * (1.0 + 1.0)).abs() < 0.02, "{env:?}: {b}");
+        }
+        // the other rotation's arms: no press credit, and the push point is far
+        for b in press_credit_at_timeout(env, true) {
+            assert!(b < 0.2, "{env:?}: {b}");
+        }
+    }
+}

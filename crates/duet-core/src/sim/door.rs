@@ -37,6 +37,11 @@ pub struct Press {
 }
 
 impl Press {
+    /// Sign of the torque about the pivot (+1 anticlockwise).
+    pub fn torque_sign(&self) -> f64 {
+        self.torque_sign
+    }
+
     /// The arm pressed on.
     pub fn arm(&self) -> Arm {
         if self.along > 0.0 {

@@ -6,7 +6,7 @@ use crate::cpu::{Baseline, Isa};
 use crate::geometry::{clamp_symmetric, CentredSegment, Vec2};
 use crate::rng::Stream;
 use crate::sim::arena::{Arena, Environment, Phase};
-use crate::sim::door::{Arm, Door};
+use crate::sim::door::{Arm, Door, Press};
 use crate::sim::robot::{drive, Pose};
 use crate::sim::sensors::{Readings, Sensors};
 
@@ -40,8 +40,8 @@ pub struct World {
     pub poses: [Pose; 2],
     /// What each speaker did at the last cycle: the microphones hear it at this one.
     pub speakers: [bool; 2],
-    /// The arm each robot pressed on at the last step of phase 2, if any.
-    pub pressed: [Option<Arm>; 2],
+    /// How each robot pressed on the bar at the last step of phase 2, if it did.
+    pub pressed: [Option<Press>; 2],
 }
 
 impl World {
@@ -252,7 +252,7 @@ impl World {
                 d1 = self.door.with_friction(&self.door_axis, presses[1], d1);
             }
             if turning {
-                self.pressed = [presses[0].map(|p| p.arm()), presses[1].map(|p| p.arm())];
+                self.pressed = presses;
                 let angle = self.door.turn(
                     self.door_angle,
                     &self.door_axis,

@@ -17,6 +17,7 @@ pub struct FitnessParams {
     push_along: f64,
     push_off: f64,
     opening_target: f64,
+    press_cycles: u32,
     zone_cycles: u32,
     max_cycles: u32,
     success_distance: f64,
@@ -33,6 +34,7 @@ impl FitnessParams {
             push_along: f.push_point_along,
             push_off: f.push_point_off,
             opening_target: f.opening_target_deg.to_radians(),
+            press_cycles: f.press_cycles,
             zone_cycles: c.trial.zone_cycles,
             max_cycles: c.trial.max_cycles,
             success_distance: c.trial.success_distance,
@@ -108,6 +110,9 @@ pub struct TrialScorer {
     beyond_gmin: [f64; 2],
     phase_two_cycles: u32,
     sc_correct: [u32; 2],
+    /// Current and longest unbroken press of each robot on the arm the rotation needs.
+    press_stay: [u32; 2],
+    longest_press: [u32; 2],
 }
 
 impl TrialScorer {
@@ -131,6 +136,8 @@ impl TrialScorer {
             beyond_gmin: [0.0; 2],
             phase_two_cycles: 0,
             sc_correct: [0; 2],
+            press_stay: [0; 2],
+            longest_press: [0; 2],
         };
         if w.phase == Phase::Two {
             scorer.start_phase_two(w);
@@ -157,7 +164,7 @@ impl TrialScorer {
     fn approach_distance(&self, w: &World, i: usize) -> f64 {
         let p = w.poses[i].position;
         match self.p.shaping {
-            Phase2Shaping::PushPoint => (p - self.push_point(i)).norm(),
+            Phase2Shaping::PushPoint | Phase2Shaping::PressCredit => (p - self.push_point(i)).norm(),
             Phase2Shaping::Door => (w.door_axis().distance(p) - w.door.clearance).max(0.0),
             Phase2Shaping::GoalDistance => self.goal(w, i),
         }
@@ -166,7 +173,10 @@ impl TrialScorer {
     /// Whether robot `i` may now be nearer its push point than ever before in phase 2: false
     /// when its squared distance already shows it is not (the margin covers rounding).
     fn may_approach(&self, w: &World, i: usize) -> bool {
-        if self.p.shaping != Phase2Shaping::PushPoint {
+        if !matches!(
+            self.p.shaping,
+            Phase2Shaping::PushPoint | Phase2Shaping::PressCredit
+        ) {
             return true;
         }
         let best = self.phase_two_dmin[i];
@@ -239,6 +249,9 @@ impl TrialScorer {
                     self.beyond_g0 = Some(g0);
                     self.beyond_gmin = g0;
                 }
+                if self.p.shaping == Phase2Shaping::PressCredit {
+                    self.count_presses(w);
+                }
                 for i in 0..2 {
                     self.sc_correct[i] += (sc[i] == correct) as u32;
                     if self.may_approach(w, i) {
@@ -263,6 +276,16 @@ impl TrialScorer {
         }
         if phase_during == Phase::One && w.phase == Phase::Two {
             self.start_phase_two(w);
+        }
+    }
+
+    /// Extends or breaks each robot's press on the arm this environment's rotation needs.
+    fn count_presses(&mut self, w: &World) {
+        let sign = self.environment.rotation().sign();
+        for i in 0..2 {
+            let right = w.pressed[i].is_some_and(|p| p.torque_sign() == sign);
+            self.press_stay[i] = if right { self.press_stay[i] + 1 } else { 0 };
+            self.longest_press[i] = self.longest_press[i].max(self.press_stay[i]);
         }
     }
 
@@ -325,6 +348,13 @@ impl TrialScorer {
                     .beyond_g0
                     .map_or(0.0, |g0| progress(g0[i], self.beyond_gmin[i]));
                 0.25 * approach + 0.25 * opening + 0.25 * beyond
+            }
+            Phase2Shaping::PressCredit => {
+                let beyond = self
+                    .beyond_g0
+                    .map_or(0.0, |g0| progress(g0[i], self.beyond_gmin[i]));
+                let press = (self.longest_press[i] as f64 / self.p.press_cycles as f64).min(1.0);
+                0.2 * (approach + press + opening + beyond)
             }
             Phase2Shaping::Door => 0.25 * approach + 0.5 * opening,
             Phase2Shaping::GoalDistance => 0.5 * approach,

@@ -136,7 +136,7 @@ impl TrialState {
         let mut both = false;
         for i in 0..2 {
             let arm = if rules.count_presses {
-                world.pressed[i]
+                world.pressed[i].map(|p| p.arm())
             } else {
                 world.touching_arm(i)
             };
