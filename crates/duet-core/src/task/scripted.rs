@@ -9,6 +9,18 @@ use crate::task::evaluation::{evaluate_group, generation_order, Evaluation, Tria
 use crate::task::record::Trace;
 use rayon::prelude::*;
 
+/// `params` with the robot's body (dt, wheel separation) and where it pushes taken from
+/// `config`: half a centimetre beyond the push point of the fitness, where a straight push
+/// works on this door (MODEL 2.8; 12.5 cm on the paper's door).
+fn fitted(config: &Config, params: ScriptedParams) -> ScriptedParams {
+    ScriptedParams {
+        dt: config.trial.dt,
+        wheel_separation: config.robot.wheel_separation,
+        side_step: config.fitness.push_point_along + 0.5,
+        ..params
+    }
+}
+
 /// Runs one trial of two reference controllers; `trace` records it when given.
 pub fn scripted_trial(
     config: &Config,
@@ -19,8 +31,8 @@ pub fn scripted_trial(
     scripted_trial_with(config, ScriptedParams::default(), key, environment, trace)
 }
 
-/// [`scripted_trial`] with the controller's parameters given (its body's dt and wheel
-/// separation are taken from `config`).
+/// [`scripted_trial`] with the controller's parameters given (its body and where it pushes
+/// are taken from `config`).
 pub fn scripted_trial_with(
     config: &Config,
     params: ScriptedParams,
@@ -28,12 +40,7 @@ pub fn scripted_trial_with(
     environment: Environment,
     trace: Option<&mut Trace>,
 ) -> TrialRecord {
-    let params = ScriptedParams {
-        dt: config.trial.dt,
-        wheel_separation: config.robot.wheel_separation,
-        ..params
-    };
-    let robot = ScriptedController::new(params);
+    let robot = ScriptedController::new(fitted(config, params));
     evaluate_group(
         config,
         &mut [robot.clone(), robot],
@@ -71,11 +78,7 @@ pub fn scripted_evaluations(
     seed: u64,
     evaluations: u32,
 ) -> Vec<Evaluation> {
-    let params = ScriptedParams {
-        dt: config.trial.dt,
-        wheel_separation: config.robot.wheel_separation,
-        ..params
-    };
+    let params = fitted(config, params);
     (0..evaluations as u64)
         .into_par_iter()
         .map(|k| {
