@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import json
+import sqlite3
 import sys
 from pathlib import Path
 
 import click
 
 from .config import Config, ConfigError
-from .store import StoreError
+from .store import READ_ONLY, StoreError
 
 
 def _config(preset: str, config_file: str | None, overrides: tuple[str, ...]) -> Config:
@@ -128,12 +129,15 @@ def _continue(out: str, threads: int, backend: str = "local", address: str | Non
     from .runs import StopFlag, continue_runs
     from .store import RunStore
 
-    with RunStore.open(out) as store:
+    with RunStore.open(out, check=True) as store:
         runs = store.runs()
-    with StopFlag().installed() as stop, _Progress(runs) as progress:
+    read_only = [r.run for r in runs if r.status == READ_ONLY]
+    for run in read_only:
+        click.echo(f"run {run} is read-only (salvaged without its checkpoint) and is not continued")
+    with StopFlag().installed() as stop, _Progress([r for r in runs if r.run not in read_only]) as progress:
         finished = continue_runs(out, threads=threads, stop=stop, progress=progress, backend=backend, address=address)
     if finished:
-        click.echo(f"All runs finished; stored in {out}")
+        click.echo(f"All {'other ' if read_only else ''}runs finished; stored in {out}")
     else:
         click.echo(f"Stopped after the last complete generation; continue with: duet resume {out}")
         sys.exit(130)
@@ -231,6 +235,18 @@ def champions(directory, out) -> None:
     with RunStore.open(directory) as store:
         copied = store.copy_champions(out)
     click.echo(f"{len(copied)} champion(s) copied into {out}")
+
+
+@cli.command()
+@click.argument("directory", type=click.Path(file_okay=False))
+@click.option("--out", required=True, type=click.Path(file_okay=False), help="Directory of the new store.")
+def salvage(directory, out) -> None:
+    """Copy everything still readable in a damaged store (runs, intact generations, each run's
+    checkpoint, complete post-evaluations) into a new store; the damaged one is left as it is."""
+    from .salvage import salvage_store
+
+    for line in salvage_store(directory, out).lines():
+        click.echo(line)
 
 
 @cli.command("config")
@@ -496,7 +512,7 @@ def main() -> None:
     except click.ClickException as exc:
         click.echo(f"Error: {exc.format_message()}", err=True)
         sys.exit(exc.exit_code)
-    except (ConfigError, StoreError, ValueError) as exc:
+    except (ConfigError, StoreError, ValueError, sqlite3.Error) as exc:
         click.echo(f"Error: {exc}", err=True)
         sys.exit(2)
     except KeyboardInterrupt:

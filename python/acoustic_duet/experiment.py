@@ -144,6 +144,9 @@ def evolve_task(task: RunTask, threads: int) -> Iterator[tuple[dict, np.ndarray,
 
 def _task_for(store: RunStore, info: RunInfo) -> RunTask:
     checkpoint = store.checkpoint(info.run)
+    if checkpoint is None and info.done:
+        raise StoreError(f"run {info.run} in {str(store.directory)!r} has {info.done} stored generations but no "
+                         "checkpoint to continue from")
     generation, population = checkpoint if checkpoint else (None, None)
     return RunTask(info.run, info.seed, info.config.to_json(), info.generations, generation, population)
 
@@ -170,9 +173,13 @@ class _Driver:
 
     def take_generation(self, message: tuple, halt: threading.Event) -> None:
         """Commits a ("generation", run, stats, population, generation, seconds, pid) message
-        and raises ``halt`` once a stop has been requested."""
+        and raises ``halt`` once a stop has been requested or a commit has failed."""
         _, run, stats, population, generation, seconds, pid = message
-        self.commit(run, stats, population, generation, seconds, pid)
+        try:
+            self.commit(run, stats, population, generation, seconds, pid)
+        except StoreError:
+            halt.set()
+            raise
         if self.stop and self.stop.requested:
             halt.set()
 
@@ -223,7 +230,7 @@ def _run_local(driver: _Driver, tasks: list[RunTask], cores: int) -> bool:
             alive -= 1
     for t in pool:
         t.join()
-    unfinished = [info for info in driver.store.runs() if info.status != "finished"]
+    unfinished = [info for info in driver.store.runs() if info.unfinished]
     for info in unfinished:
         driver.store.set_status(info.run, "stopped")
     return not unfinished
@@ -297,7 +304,7 @@ def run_unfinished(out: str | Path, backend: str = "local", cores: int = 0, addr
     if backend not in BACKENDS:
         raise ConfigError(f"backend {backend!r}: expected one of {', '.join(BACKENDS)}")
     with RunStore.open(out, write=True) as store:
-        todo = [r for r in store.runs() if r.status != "finished"]
+        todo = [r for r in store.runs() if r.unfinished]
         tasks = []
         for info in todo:
             task = _task_for(store, info)
