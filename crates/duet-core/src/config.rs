@@ -116,6 +116,8 @@ config_section! {
     "noise" => pub struct NoiseConfig {
         enabled: bool = true, "", "paper",
             "Switches every noise source below on or off.";
+        form: String = "multiplicative".to_string(), "", "chosen",
+            "multiplicative: a reading or wheel speed x becomes x (1 + u); additive: an IR or light reading becomes x + u (clipped to [0, 1]) and a wheel speed x + u times the wheels' full range (2 max_wheel_speed), u uniform in [-amplitude, amplitude]. Position noise is multiplicative in both.";
         ir: f64 = 0.1, "fraction", "paper",
             "Amplitude on each IR reading.";
         light: f64 = 0.1, "fraction", "paper",
@@ -152,14 +154,18 @@ config_section! {
 config_section! {
     /// How the 67 genes in [0, 1] map to network parameters (MODEL 4.4-4.5).
     "controller" => pub struct ControllerConfig {
-        weight_min: f64 = -10.0, "", "chosen", "Connection weights map linearly from [0, 1] to [weight_min, weight_max].";
+        weight_min: f64 = -10.0, "", "chosen", "MC's connection weights map linearly from [0, 1] to [weight_min, weight_max].";
         weight_max: f64 = 10.0, "", "chosen", "See weight_min.";
         bias_min: f64 = -5.0, "", "chosen", "Biases map linearly to [bias_min, bias_max].";
         bias_max: f64 = 5.0, "", "chosen", "See bias_min.";
-        gain_min: f64 = 1.0, "", "chosen", "Input gains map linearly to [gain_min, gain_max].";
+        gain_min: f64 = 1.0, "", "chosen", "MC's input gain maps linearly to [gain_min, gain_max].";
         gain_max: f64 = 13.0, "", "chosen", "See gain_min.";
         tau_log10_min: f64 = -1.0, "log10 s", "chosen", "Decay constants map to 10^x for x linear in [tau_log10_min, tau_log10_max] (0.1 s to 100 s).";
         tau_log10_max: f64 = 2.0, "log10 s", "chosen", "See tau_log10_min.";
+        mm_weight_min: f64 = -10.0, "", "chosen", "MM's connection weights map linearly to [mm_weight_min, mm_weight_max] (the paper preset: MC's range).";
+        mm_weight_max: f64 = 10.0, "", "chosen", "See mm_weight_min.";
+        mm_gain_min: f64 = 1.0, "", "chosen", "MM's input gain maps linearly to [mm_gain_min, mm_gain_max] (the paper preset: MC's range).";
+        mm_gain_max: f64 = 13.0, "", "chosen", "See mm_gain_min.";
         sc_source: String = "network".to_string(), "", "chosen",
             "Where MM's Sc comes from: network (MC's neuron 6, the paper) or oracle (the right category of the trial's environment at every cycle, 1 in E10/E01 and 0 in E00/E11; MC still runs and drives the speaker), to study MM's part of the task alone.";
     }
@@ -263,6 +269,27 @@ impl CategorisationSpan {
                 "fitness.categorisation_span",
                 format!("{other:?}"),
                 "one of to_cycle_900, to_trial_end",
+            )),
+        }
+    }
+}
+
+/// How noise enters a reading or a wheel speed (the `noise.form` field).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoiseForm {
+    Multiplicative,
+    Additive,
+}
+
+impl NoiseForm {
+    pub fn parse(name: &str) -> Result<Self, Error> {
+        match name {
+            "multiplicative" => Ok(Self::Multiplicative),
+            "additive" => Ok(Self::Additive),
+            other => Err(Error::invalid(
+                "noise.form",
+                format!("{other:?}"),
+                "one of multiplicative, additive",
             )),
         }
     }
@@ -444,6 +471,7 @@ impl Config {
             }
         }
         let n = &self.noise;
+        NoiseForm::parse(&n.form)?;
         fraction("noise", "ir", n.ir)?;
         fraction("noise", "light", n.light)?;
         fraction("noise", "motor", n.motor)?;
@@ -484,6 +512,8 @@ impl Config {
             ("bias", c.bias_min, c.bias_max),
             ("gain", c.gain_min, c.gain_max),
             ("tau_log10", c.tau_log10_min, c.tau_log10_max),
+            ("mm_weight", c.mm_weight_min, c.mm_weight_max),
+            ("mm_gain", c.mm_gain_min, c.mm_gain_max),
         ] {
             if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
                 return Err(Error::invalid(

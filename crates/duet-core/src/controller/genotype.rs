@@ -27,12 +27,13 @@ fn lerp(lo: f64, hi: f64, x: f64) -> f64 {
 
 pub fn decode(genes: &Genotype, c: &ControllerConfig) -> Decoded {
     let weight = |x| lerp(c.weight_min, c.weight_max, x);
+    let mm_weight = |x| lerp(c.mm_weight_min, c.mm_weight_max, x);
     let mut mm = ReactiveParams::default();
     for j in 0..INPUTS {
-        mm.weights[j] = [weight(genes[2 * j]), weight(genes[2 * j + 1])];
+        mm.weights[j] = [mm_weight(genes[2 * j]), mm_weight(genes[2 * j + 1])];
     }
     mm.bias = lerp(c.bias_min, c.bias_max, genes[2 * INPUTS]);
-    mm.gain = lerp(c.gain_min, c.gain_max, genes[2 * INPUTS + 1]);
+    mm.gain = lerp(c.mm_gain_min, c.mm_gain_max, genes[2 * INPUTS + 1]);
     let mut mc = CtrnnParams {
         gain: lerp(c.gain_min, c.gain_max, genes[MM_GENES]),
         ..Default::default()
@@ -55,6 +56,22 @@ pub fn decode(genes: &Genotype, c: &ControllerConfig) -> Decoded {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mm_has_its_own_ranges() {
+        let c = ControllerConfig {
+            mm_weight_min: -2.0,
+            mm_weight_max: 4.0,
+            mm_gain_min: 0.5,
+            mm_gain_max: 2.5,
+            ..ControllerConfig::default()
+        };
+        let d = decode(&[0.5; GENOTYPE_LENGTH], &c);
+        assert_eq!(d.mm.weights[3], [1.0, 1.0]);
+        assert_eq!(d.mm.gain, 1.5);
+        assert_eq!(d.mc.weights[0][0], 0.0, "MC keeps the shared range");
+        assert_eq!(d.mc.gain, 7.0);
+    }
 
     #[test]
     fn layout_adds_up_to_sixty_seven() {

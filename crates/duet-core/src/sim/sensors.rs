@@ -1,7 +1,7 @@
 //! The nine sensor readings of a robot (MODEL 3.3-3.4): five IR rays, two ambient-light
 //! sensors, the floor sensor and the microphone.
 
-use crate::config::Config;
+use crate::config::{Config, NoiseForm};
 use crate::geometry::{clamp_between, Vec2};
 use crate::lanes::Masked;
 #[cfg(target_arch = "x86_64")]
@@ -37,6 +37,8 @@ pub struct Sensors {
     ir_noise: f64,
     light_noise: f64,
     noisy: bool,
+    /// Noise added to every reading rather than multiplied into the non-zero ones.
+    additive: bool,
     hear_own_voice: bool,
 }
 
@@ -62,17 +64,30 @@ impl Sensors {
             ir_noise: c.noise.ir,
             light_noise: c.noise.light,
             noisy: c.noise.enabled,
+            additive: NoiseForm::parse(&c.noise.form) == Ok(NoiseForm::Additive),
             hear_own_voice: c.sensors.hear_own_voice,
         }
     }
 
-    /// A zero reading stays zero under multiplicative noise, so it draws nothing.
+    /// A zero reading stays zero under multiplicative noise, so it draws nothing. Additive
+    /// noise is added afterwards to every reading ([`Sensors::add_noise`]).
     #[inline]
     fn noisy(&self, value: f64, amplitude: f64, rng: &mut Stream) -> f64 {
-        if self.noisy && value != 0.0 {
+        if self.noisy && value != 0.0 && !self.additive {
             unit_clamp(value * rng.noise_factor(amplitude))
         } else {
             value
+        }
+    }
+
+    /// Additive noise on IR1..IR5 and AL1, AL2, each reading clipped to [0, 1] again.
+    #[cold]
+    fn add_noise(&self, out: &mut Readings, rng: &mut Stream) {
+        for k in IR1..IR1 + 5 {
+            out[k] = unit_clamp(out[k] + self.ir_noise * (2.0 * rng.uniform() - 1.0));
+        }
+        for k in AL1..AL1 + 2 {
+            out[k] = unit_clamp(out[k] + self.light_noise * (2.0 * rng.uniform() - 1.0));
         }
     }
 
@@ -168,6 +183,9 @@ impl Sensors {
                 light_sum[k]
             };
             out[AL1 + k] = self.noisy(value, self.light_noise, rng);
+        }
+        if self.noisy && self.additive {
+            self.add_noise(&mut out, rng);
         }
         out[FS] = world.arena.floor(world.environment, origin);
         out[SI] = if world.heard(i, self.hear_own_voice) {

@@ -1,7 +1,7 @@
 //! The world: arena, door and two robots, advanced one 0.1 s cycle at a time (MODEL 2.4).
 //! It knows nothing of controllers or of the trial's rules; [`crate::task`] drives it.
 
-use crate::config::Config;
+use crate::config::{Config, NoiseForm};
 use crate::cpu::{Baseline, Isa};
 use crate::geometry::{clamp_symmetric, CentredSegment, Vec2};
 use crate::rng::Stream;
@@ -22,6 +22,8 @@ struct Motion {
     motor_noise: f64,
     position_noise: f64,
     noisy: bool,
+    /// Motor noise added (as a fraction of the wheels' full range) rather than multiplied.
+    additive_motor_noise: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -63,6 +65,8 @@ impl World {
                 motor_noise: config.noise.motor,
                 position_noise: config.noise.position,
                 noisy: config.noise.enabled,
+                additive_motor_noise: NoiseForm::parse(&config.noise.form)
+                    == Ok(NoiseForm::Additive),
             },
             radius: config.robot.radius,
             environment,
@@ -156,7 +160,12 @@ impl World {
         let max = m.max_wheel_speed;
         let mut speed = wheels.map(|w| clamp_symmetric(w, max));
         if m.noisy {
-            speed = speed.map(|w| w * rng.noise_factor(m.motor_noise));
+            speed = if m.additive_motor_noise {
+                let range = 2.0 * max;
+                speed.map(|w| w + m.motor_noise * range * (2.0 * rng.uniform() - 1.0))
+            } else {
+                speed.map(|w| w * rng.noise_factor(m.motor_noise))
+            };
         }
         let (d, dh) = drive(
             self.poses[i].dir(),
@@ -374,6 +383,30 @@ mod tests {
         w.step(&[[0.0; 2]; 2], [false, true], &mut rng());
         let [a, b] = w.sense(&mut rng());
         assert_eq!((a[SI], b[SI]), (1.0, 0.0));
+    }
+
+    #[test]
+    fn additive_noise_reaches_zero_readings_and_multiplicative_does_not() {
+        let mut c = Config::default();
+        // far from every wall, the door and the other robot: every IR ray reads 0
+        let poses = [Pose::new(0.0, -35.0, 0.0), Pose::new(0.0, 35.0, 0.0)];
+        let mut rng = rng();
+        let mut w = World::new(&c, Environment::E10);
+        w.poses = poses;
+        for _ in 0..50 {
+            let r = w.sense(&mut rng)[0];
+            assert!(r[IR1..=IR5].iter().all(|&x| x == 0.0), "{r:?}");
+        }
+        c.noise.form = "additive".into();
+        let mut w = World::new(&c, Environment::E10);
+        w.poses = poses;
+        let mut lit = 0;
+        for _ in 0..50 {
+            let r = w.sense(&mut rng)[0];
+            assert!(r[IR1..=IR5].iter().all(|&x| (0.0..=0.1).contains(&x)), "{r:?}");
+            lit += r[IR1..=IR5].iter().filter(|&&x| x > 0.0).count();
+        }
+        assert!(lit > 50, "about half the rays read a little noise: {lit} of 250");
     }
 
     #[test]
