@@ -3,6 +3,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py data/replication/champions [--children 200] [--probability 0.05]
     python experiments/diagnose.py data/replication/champions --sound-loop 3
     python experiments/diagnose.py data/replication/champions --categorisation
+    python experiments/diagnose.py runs/oracle-paper --mirror
 """
 
 import argparse
@@ -21,7 +22,22 @@ parser.add_argument("--sound-loop", type=int, metavar="RUN",
                     help="Instead: what sound does for RUN's champion in phase 1, with and without it.")
 parser.add_argument("--categorisation", action="store_true",
                     help="Instead: how much the sound heard and Sc tell of the rotation, with and without hearing.")
+parser.add_argument("--mirror", action="store_true",
+                    help="Instead: each champion and its mirror image, with Sc as configured and clamped to 0 and 1.")
 args = parser.parse_args()
+
+if args.mirror:
+    from acoustic_duet.diagnosis import mirror_test
+
+    with ad.RunStore.open(args.store) as store:
+        for info in store.runs():
+            if info.done == 0:
+                continue
+            champ = select_genotype(store, info.run, "best")
+            table = mirror_test(champ.genotype, champ.run.config)
+            print(f"run {info.run} ({info.condition}, seed {info.seed}), champion of generation {champ.generation}")
+            print(table.round(1).to_string(index=False), flush=True)
+    raise SystemExit
 
 if args.categorisation:
     from acoustic_duet.post import Intervention

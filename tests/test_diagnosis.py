@@ -54,3 +54,18 @@ def test_g4_needs_its_own_sound_to_hold_sc_in_phase_one():
     deaf = phase_one_sound(CHAMPIONS, 3, sequences=3, intervention=Intervention(deafen="both"))
     assert hearing["sc_1"] > 0.8 and hearing["speaker_on"] > 0.2
     assert deaf["sc_1"] == 0.0 and deaf["crash_after_first"] == 1.0
+
+
+def test_the_mirrored_mm_pushes_the_other_rotation_given_the_same_sc(champion):
+    from acoustic_duet.diagnosis import mirror_mm, mirror_test
+
+    genes, config = champion.best_genotype(), champion.config
+    assert np.array_equal(mirror_mm(mirror_mm(genes)), genes)
+    assert not np.array_equal(mirror_mm(genes), genes)
+    assert np.array_equal(mirror_mm(genes)[18:], genes[18:]), "MC is left as it is"
+    table = mirror_test(genes, config, repetitions=1).set_index(["MM", "Sc"])
+    # g6 pushes clockwise holding Sc = 1; its mirror image, given Sc = 1, pushes anticlockwise
+    original = table.loc[("as evolved", "clamped to 1"), "clockwise success %"]
+    mirrored = table.loc[("mirrored", "clamped to 1"), "anticlockwise success %"]
+    assert original > 60 and mirrored > 60 and abs(original - mirrored) < 25, table
+    assert table.loc[("mirrored", "clamped to 1"), "clockwise success %"] < 10

@@ -89,3 +89,40 @@ def phase_one_sound(directory: Any, run: int, sequences: int = 20, intervention:
         successes.extend(trials.outcome == "success")
     return {"sc_1": float(np.concatenate(sc).mean()), "speaker_on": float(np.concatenate(speaker).mean()),
             "crash_after_first": float(np.mean(crashes)), "success": float(np.mean(successes))}
+
+
+#: MM's inputs in gene order (IR1..IR5, AL1, AL2, Sc) and the input each is mirrored onto.
+_MIRRORED_INPUT = (4, 3, 2, 1, 0, 6, 5, 7)
+
+
+def mirror_mm(genotype: Any) -> np.ndarray:
+    """The genotype with MM mirrored left for right: each input's weights are those of its
+    mirror input (IR1 for IR5, IR2 for IR4, AL1 for AL2) with the two wheels swapped. In the
+    arena, which is symmetric about x = 0, the mirrored MM does what the original does, seen in
+    a mirror: it pushes the other rotation, as long as it receives the same Sc."""
+    g = as_genotypes(genotype, "genotype")[0].copy()
+    original = g.copy()
+    for j, m in enumerate(_MIRRORED_INPUT):
+        g[2 * j], g[2 * j + 1] = original[2 * m + 1], original[2 * m]
+    return g
+
+
+def mirror_test(genotype: Any, config: Any = None, repetitions: int = 3, seed: int = 0):
+    """Success in each rotation of the genotype and of its mirror image (:func:`mirror_mm`),
+    each with Sc as the config gives it and clamped to 0 and to 1: whether a behaviour that
+    pushes one way survives the other value of Sc, and whether its mirror pushes the other way.
+    One row per (genotype, Sc)."""
+    import pandas as pd
+
+    from .post import Intervention, post_evaluate
+
+    config = Config.coerce(config)
+    rows = []
+    for label, g in (("as evolved", as_genotypes(genotype, "genotype")[0]), ("mirrored", mirror_mm(genotype))):
+        for clamp in (None, 0, 1):
+            trials = post_evaluate(g, config, seed=seed, repetitions=repetitions,
+                                   intervention=Intervention(clamp_sc=clamp))
+            anticlockwise, clockwise = _success_by_rotation(trials)
+            rows.append({"MM": label, "Sc": "as configured" if clamp is None else f"clamped to {clamp}",
+                         "anticlockwise success %": 100 * anticlockwise, "clockwise success %": 100 * clockwise})
+    return pd.DataFrame(rows)
