@@ -167,7 +167,7 @@ config_section! {
         mm_gain_min: f64 = 1.0, "", "chosen", "MM's input gain maps linearly to [mm_gain_min, mm_gain_max] (the paper preset: MC's range).";
         mm_gain_max: f64 = 13.0, "", "chosen", "See mm_gain_min.";
         sc_source: String = "network".to_string(), "", "chosen",
-            "Where MM's Sc comes from: network (MC's neuron 6, the paper) or oracle (the right category of the trial's environment at every cycle, 1 in E10/E01 and 0 in E00/E11; MC still runs and drives the speaker), to study MM's part of the task alone.";
+            "Where MM's Sc comes from: network (MC's neuron 6, the paper) or oracle (the right category of the trial's environment at every cycle, 1 in E10/E01 and 0 in E00/E11; MC still runs and drives the speaker), to study MM's part of the task alone; or oracle_phase2 (Sc = 0 through phase 1 and the right category from the first cycle of phase 2).";
     }
 }
 
@@ -300,6 +300,7 @@ impl NoiseForm {
 pub enum ScSource {
     Network,
     Oracle,
+    OraclePhase2,
 }
 
 impl ScSource {
@@ -307,10 +308,11 @@ impl ScSource {
         match name {
             "network" => Ok(Self::Network),
             "oracle" => Ok(Self::Oracle),
+            "oracle_phase2" => Ok(Self::OraclePhase2),
             other => Err(Error::invalid(
                 "controller.sc_source",
                 format!("{other:?}"),
-                "one of network, oracle",
+                "one of network, oracle, oracle_phase2",
             )),
         }
     }

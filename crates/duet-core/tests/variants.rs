@@ -118,3 +118,31 @@ fn unknown_variant_names_are_refused_by_field() {
         assert!(err.contains(field), "{err}");
     }
 }
+
+#[test]
+fn the_phase_two_oracle_holds_sc_at_zero_until_phase_two() {
+    use duet_core::sim::Environment;
+    use duet_core::task::trace_sequence;
+
+    let mut config = Config::default();
+    config.controller.sc_source = "oracle_phase2".into();
+    let order = [Environment::E10, Environment::E00, Environment::E01, Environment::E11];
+    let (mut phase_one, mut phase_two) = (0, 0);
+    for n in 0..4 {
+        let (e, trace) = trace_sequence(&config, &genotype(n), 5, n, &order, &Intervention::NONE);
+        for t in &e.trials {
+            assert_eq!(t.sc_correct, [t.phase_two_cycles; 2]);
+        }
+        for row in &trace.rows {
+            let category = row.environment.rotation() == Rotation::Anticlockwise;
+            let expected = row.phase == 2 && category;
+            assert!(row.brains.iter().all(|b| b.sc == expected), "{row:?}");
+            if row.phase == 1 {
+                phase_one += 1;
+            } else {
+                phase_two += 1;
+            }
+        }
+    }
+    assert!(phase_one > 500 && phase_two > 500, "{phase_one} {phase_two}");
+}

@@ -173,7 +173,7 @@ fn evaluate_on<C: Controller, I: Isa>(
     mut trace: Option<&mut Trace>,
 ) -> Evaluation {
     let params = FitnessParams::new(config);
-    let oracle = ScSource::parse(&config.controller.sc_source) == Ok(ScSource::Oracle);
+    let sc_source = ScSource::parse(&config.controller.sc_source).expect("validated config");
     let mut trials = Vec::with_capacity(order.len());
     let Some((&first, _)) = order.split_first() else {
         return Evaluation {
@@ -197,9 +197,12 @@ fn evaluate_on<C: Controller, I: Isa>(
         let deaf = sides.map(|s| intervention.deaf[s]);
         let mute = sides.map(|s| intervention.mute[s]);
         // an intervention's clamp overrides the oracle's category (MODEL 4.6)
-        let clamp_sc = match intervention.clamp_sc {
-            None if oracle => Some(env.rotation() == Rotation::Anticlockwise),
-            clamp => clamp,
+        let category = env.rotation() == Rotation::Anticlockwise;
+        let clamp_in = |phase: Phase| match (intervention.clamp_sc, sc_source) {
+            (Some(clamp), _) => Some(clamp),
+            (None, ScSource::Oracle) => Some(category),
+            (None, ScSource::OraclePhase2) => Some(phase == Phase::Two && category),
+            (None, ScSource::Network) => None,
         };
         let outcome = loop {
             let mut readings = seq.sense_with::<I>();
@@ -208,7 +211,7 @@ fn evaluate_on<C: Controller, I: Isa>(
                     readings[i][SI] = 0.0;
                 }
             }
-            let mut actions = I::act_both(controllers, &readings, clamp_sc);
+            let mut actions = I::act_both(controllers, &readings, clamp_in(seq.world.phase));
             for i in 0..2 {
                 actions[i].speaker &= !mute[i];
             }
