@@ -4,6 +4,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py data/replication/champions --sound-loop 3
     python experiments/diagnose.py data/replication/champions --categorisation
     python experiments/diagnose.py runs/oracle-paper --mirror
+    python experiments/diagnose.py runs/oracle-paper --sc-weights
 """
 
 import argparse
@@ -24,7 +25,27 @@ parser.add_argument("--categorisation", action="store_true",
                     help="Instead: how much the sound heard and Sc tell of the rotation, with and without hearing.")
 parser.add_argument("--mirror", action="store_true",
                     help="Instead: each champion and its mirror image, with Sc as configured and clamped to 0 and 1.")
+parser.add_argument("--sc-weights", action="store_true",
+                    help="Instead: the best each champion does in each rotation over a grid of its two Sc weights.")
 args = parser.parse_args()
+
+if args.sc_weights:
+    from acoustic_duet.diagnosis import sc_weight_sweep
+
+    print("| run | condition | champion's best rotation % | best anticlockwise % on the grid | best clockwise % on the grid |"
+          " best % in both at once |")
+    print("|---|---|---|---|---|---|")
+    with ad.RunStore.open(args.store) as store:
+        for info in store.runs():
+            if info.done == 0:
+                continue
+            champ = select_genotype(store, info.run, "best")
+            t = sc_weight_sweep(champ.genotype, champ.run.config)
+            a, c = t["anticlockwise success %"], t["clockwise success %"]
+            at_champion = t.iloc[((t.iloc[:, 0] - champ.genotype[14]) ** 2 + (t.iloc[:, 1] - champ.genotype[15]) ** 2).idxmin()]
+            print(f"| {info.run} | {info.condition} | {max(at_champion.iloc[2], at_champion.iloc[3]):.0f} | {a.max():.0f} "
+                  f"| {c.max():.0f} | {np.minimum(a, c).max():.0f} |", flush=True)
+    raise SystemExit
 
 if args.mirror:
     from acoustic_duet.diagnosis import mirror_test

@@ -126,3 +126,27 @@ def mirror_test(genotype: Any, config: Any = None, repetitions: int = 3, seed: i
             rows.append({"MM": label, "Sc": "as configured" if clamp is None else f"clamped to {clamp}",
                          "anticlockwise success %": 100 * anticlockwise, "clockwise success %": 100 * clockwise})
     return pd.DataFrame(rows)
+
+
+def sc_weight_sweep(genotype: Any, config: Any = None, steps: int = 11, evaluations: int = 2, seed: int = 11):
+    """The genotype with MM's two Sc weights (genes 14 and 15) set to every pair of values on a
+    ``steps`` x ``steps`` grid of [0, 1], each evaluated ``evaluations`` times as evolution does:
+    whether the rotation a champion lacks is one change of how Sc drives the wheels away. One
+    row per pair: the two genes and the success in each rotation."""
+    import pandas as pd
+
+    g = as_genotypes(genotype, "genotype")[0]
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 2:
+        raise ValueError(f"steps = {steps!r}: expected an integer >= 2")
+    grid = np.linspace(0.0, 1.0, steps)
+    population = np.repeat(g[None, :], steps * steps, 0)
+    population[:, 14] = np.repeat(grid, steps)
+    population[:, 15] = np.tile(grid, steps)
+    config = Config.coerce(config)
+    trials = pd.concat([evaluate(population, config, seed=seed, generation=k).trials for k in range(evaluations)])
+    rows = []
+    for i, genes in enumerate(population):
+        anticlockwise, clockwise = _success_by_rotation(trials[trials.genotype == i])
+        rows.append({"gene 14 (Sc to left wheel)": genes[14], "gene 15 (Sc to right wheel)": genes[15],
+                     "anticlockwise success %": 100 * anticlockwise, "clockwise success %": 100 * clockwise})
+    return pd.DataFrame(rows)
