@@ -42,7 +42,7 @@ if args.sc_weights:
             champ = select_genotype(store, info.run, "best")
             t = sc_weight_sweep(champ.genotype, champ.run.config)
             a, c = t["anticlockwise success %"], t["clockwise success %"]
-            at_champion = t.iloc[((t.iloc[:, 0] - champ.genotype[14]) ** 2 + (t.iloc[:, 1] - champ.genotype[15]) ** 2).idxmin()]
+            at_champion = t[(t.iloc[:, 0] == champ.genotype[14]) & (t.iloc[:, 1] == champ.genotype[15])].iloc[0]
             print(f"| {info.run} | {info.condition} | {max(at_champion.iloc[2], at_champion.iloc[3]):.0f} | {a.max():.0f} "
                   f"| {c.max():.0f} | {np.minimum(a, c).max():.0f} |", flush=True)
     raise SystemExit

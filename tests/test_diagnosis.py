@@ -74,11 +74,13 @@ def test_the_mirrored_mm_pushes_the_other_rotation_given_the_same_sc(champion):
 def test_the_sc_weight_sweep_covers_the_grid_and_sc_weights_matter(champion):
     from acoustic_duet.diagnosis import sc_weight_sweep
 
-    t = sc_weight_sweep(champion.best_genotype(), champion.config, steps=3, evaluations=1)
-    assert len(t) == 9
-    assert sorted(set(t["gene 14 (Sc to left wheel)"])) == [0.0, 0.5, 1.0]
-    assert sorted(set(t["gene 15 (Sc to right wheel)"])) == [0.0, 0.5, 1.0]
+    genes = champion.best_genotype()
+    t = sc_weight_sweep(genes, champion.config, steps=3, evaluations=2)
+    assert len(t) == 16
+    assert sorted(set(t["gene 14 (Sc to left wheel)"])) == sorted([0.0, 0.5, 1.0, genes[14]])
+    assert sorted(set(t["gene 15 (Sc to right wheel)"])) == sorted([0.0, 0.5, 1.0, genes[15]])
+    own = t[(t["gene 14 (Sc to left wheel)"] == genes[14]) & (t["gene 15 (Sc to right wheel)"] == genes[15])]
     # g6 pushes clockwise holding Sc = 1, so how Sc drives the wheels decides whether it still can
-    assert t["clockwise success %"].max() > 50 and t["clockwise success %"].min() < 20
+    assert own["clockwise success %"].iloc[0] > 50 and t["clockwise success %"].min() < 20
     with pytest.raises(ValueError, match="steps"):
         sc_weight_sweep(champion.best_genotype(), champion.config, steps=1)

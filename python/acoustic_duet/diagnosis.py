@@ -130,18 +130,19 @@ def mirror_test(genotype: Any, config: Any = None, repetitions: int = 3, seed: i
 
 def sc_weight_sweep(genotype: Any, config: Any = None, steps: int = 11, evaluations: int = 2, seed: int = 11):
     """The genotype with MM's two Sc weights (genes 14 and 15) set to every pair of values on a
-    ``steps`` x ``steps`` grid of [0, 1], each evaluated ``evaluations`` times as evolution does:
-    whether the rotation a champion lacks is one change of how Sc drives the wheels away. One
-    row per pair: the two genes and the success in each rotation."""
+    grid of [0, 1] (``steps`` even values, and the genotype's own), each evaluated
+    ``evaluations`` times as evolution does: whether the rotation a champion lacks is one change
+    of how Sc drives the wheels away. One row per pair: the two genes and the success in each
+    rotation."""
     import pandas as pd
 
     g = as_genotypes(genotype, "genotype")[0]
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 2:
         raise ValueError(f"steps = {steps!r}: expected an integer >= 2")
-    grid = np.linspace(0.0, 1.0, steps)
-    population = np.repeat(g[None, :], steps * steps, 0)
-    population[:, 14] = np.repeat(grid, steps)
-    population[:, 15] = np.tile(grid, steps)
+    left, right = (np.union1d(np.linspace(0.0, 1.0, steps), [g[k]]) for k in (14, 15))
+    population = np.repeat(g[None, :], len(left) * len(right), 0)
+    population[:, 14] = np.repeat(left, len(right))
+    population[:, 15] = np.tile(right, len(left))
     config = Config.coerce(config)
     trials = pd.concat([evaluate(population, config, seed=seed, generation=k).trials for k in range(evaluations)])
     rows = []
