@@ -185,3 +185,13 @@ def test_champions_store_keeps_each_runs_best_and_re_evaluates_it(duet, tmp_path
     assert ok.returncode == 0 and ok.stdout.count("identical to the bit") == 2
     again = duet("champions", out, "--out", tmp_path / "champ")
     assert again.returncode != 0 and "already holds" in again.stderr
+
+
+def test_the_champion_of_a_run_stopped_early_records_the_generations_it_had(duet, tmp_path):
+    out = tmp_path / "full"
+    duet("evolve", "--generations", 3, "--out", out, *TINY, check=True)
+    with ad.RunStore.open(out, write=True) as store:
+        store._db.execute("UPDATE runs SET generations = 10, status = 'running'")
+    duet("champions", out, "--out", tmp_path / "champ", check=True)
+    with ad.RunStore.open(tmp_path / "champ") as store:
+        assert store.run(0).generations == 3

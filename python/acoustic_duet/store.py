@@ -466,7 +466,9 @@ class RunStore:
                 raise StoreError(f"{str(target)!r} already holds a run store")
             copied = []
             for info, row in champions:
-                run = dest.add_run(info.seed, info.config, info.generations, info.code_version, info.condition)
+                # a run stopped early is recorded with the generations it had, not those planned
+                run = dest.add_run(info.seed, info.config, min(info.done, info.generations), info.code_version,
+                                   info.condition)
                 with dest._transaction():
                     dest._db.execute(f"INSERT INTO generations VALUES ({', '.join('?' * 11)})", (run, *row[1:]))
                     dest._db.execute("UPDATE runs SET status = 'finished', elapsed = ? WHERE run = ?",
