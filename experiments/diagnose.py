@@ -29,35 +29,36 @@ parser.add_argument("--sc-weights", action="store_true",
                     help="Instead: the best each champion does in each rotation over a grid of its two Sc weights.")
 args = parser.parse_args()
 
+
+def champions():
+    """Each run's champion, for runs with at least one stored generation."""
+    with ad.RunStore.open(args.store) as store:
+        for info in store.runs():
+            if info.done:
+                yield info, select_genotype(store, info.run, "best")
+
+
 if args.sc_weights:
     from acoustic_duet.diagnosis import sc_weight_sweep
 
     print("| run | condition | champion's best rotation % | best anticlockwise % on the grid | best clockwise % on the grid |"
           " best % in both at once |")
     print("|---|---|---|---|---|---|")
-    with ad.RunStore.open(args.store) as store:
-        for info in store.runs():
-            if info.done == 0:
-                continue
-            champ = select_genotype(store, info.run, "best")
-            t = sc_weight_sweep(champ.genotype, champ.run.config)
-            a, c = t["anticlockwise success %"], t["clockwise success %"]
-            at_champion = t[(t.iloc[:, 0] == champ.genotype[14]) & (t.iloc[:, 1] == champ.genotype[15])].iloc[0]
-            print(f"| {info.run} | {info.condition} | {max(at_champion.iloc[2], at_champion.iloc[3]):.0f} | {a.max():.0f} "
-                  f"| {c.max():.0f} | {np.minimum(a, c).max():.0f} |", flush=True)
+    for info, champ in champions():
+        t = sc_weight_sweep(champ.genotype, champ.run.config)
+        a, c = t["anticlockwise success %"], t["clockwise success %"]
+        at_champion = t[(t.iloc[:, 0] == champ.genotype[14]) & (t.iloc[:, 1] == champ.genotype[15])].iloc[0]
+        print(f"| {info.run} | {info.condition} | {max(at_champion.iloc[2], at_champion.iloc[3]):.0f} | {a.max():.0f} "
+              f"| {c.max():.0f} | {np.minimum(a, c).max():.0f} |", flush=True)
     raise SystemExit
 
 if args.mirror:
     from acoustic_duet.diagnosis import mirror_test
 
-    with ad.RunStore.open(args.store) as store:
-        for info in store.runs():
-            if info.done == 0:
-                continue
-            champ = select_genotype(store, info.run, "best")
-            table = mirror_test(champ.genotype, champ.run.config)
-            print(f"run {info.run} ({info.condition}, seed {info.seed}), champion of generation {champ.generation}")
-            print(table.round(1).to_string(index=False), flush=True)
+    for info, champ in champions():
+        table = mirror_test(champ.genotype, champ.run.config)
+        print(f"run {info.run} ({info.condition}, seed {info.seed}), champion of generation {champ.generation}")
+        print(table.round(1).to_string(index=False), flush=True)
     raise SystemExit
 
 if args.categorisation:
