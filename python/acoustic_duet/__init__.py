@@ -2,12 +2,14 @@
 door together, after Tuci & Ampatzis (2007).
 
 The simulation runs in a Rust core (``acoustic_duet._core``, private); this package is the
-user's side: configuration, the step-by-step :class:`Simulation`, the reference controller and
-the ``duet`` command line.
+user's side: configuration, the step-by-step :class:`Simulation`, the task as an environment
+(:class:`VectorEnv`, :mod:`acoustic_duet.pettingzoo`), the reference controller and the ``duet``
+command line.
 """
 
 from ._core import __version__
 from .config import Config, ConfigError
+from .environments import ScriptedPolicy, VectorEnv
 from .evaluation import GENOTYPE_LENGTH, EvaluationResult, decode, evaluate, trial_order
 from .runs import Run, load_run
 from .store import RunStore, StoreError
@@ -33,4 +35,6 @@ __all__ = [
     "SimState",
     "Simulation",
     "run_scripted",
+    "ScriptedPolicy",
+    "VectorEnv",
 ]

@@ -18,7 +18,9 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Callable, Sequence
 from importlib import resources
+from typing import Any
 
 import numpy as np
 
@@ -121,3 +123,73 @@ def run_bench(threads: int = 0, generations: int = 3, repeats: int = 3) -> dict:
         "peak_rss_mb": evolve_peak_rss_mb(),
         "projected_full_experiment_seconds": experiment_seconds_per_generation * FULL_EXPERIMENT_GENERATIONS,
     }
+
+
+def _steps_per_second(step: Callable[[Any], object], actions: Sequence[Any], seconds: float) -> float:
+    """Calls of ``step(action)`` per second over about ``seconds``, cycling through ``actions``."""
+    calls, start = 0, time.perf_counter()
+    while True:
+        for a in actions:
+            step(a)
+        calls += len(actions)
+        elapsed = time.perf_counter() - start
+        if elapsed >= seconds:
+            return calls / elapsed
+
+
+def _random_actions(rng: np.random.Generator, worlds: int, count: int = 16) -> list[np.ndarray]:
+    """Joint actions (worlds, 2, 4): wheels uniform over the model's range, speaker and Sc in [0, 1]."""
+    out = []
+    for _ in range(count):
+        a = rng.uniform(size=(worlds, 2, 4))
+        a[..., :2] = rng.uniform(-6.5, 6.5, size=(worlds, 2, 2))
+        out.append(a)
+    return out
+
+
+def run_env_bench(sizes: tuple[int, ...] = (1, 64, 1024), seconds: float = 2.0, repeats: int = 3,
+                  threads: int = 0) -> dict[str, Any]:
+    """Robot-steps per second of :class:`VectorEnv` at each size, against a Python loop of
+    ``Simulation.step`` in the same run (random actions, a new trial whenever one ends); each
+    figure the median of ``repeats`` measurements taken in turn. A robot-step is one robot's
+    cycle, so a step of N worlds is 2 N robot-steps."""
+    from . import _core
+    from .environments import VectorEnv
+    from .simulation import Simulation
+
+    rng = np.random.default_rng(12345)
+    sim = Simulation("E10", seed=1)
+    sim_actions = [(a[0, :, :2].tolist(), (a[0, :, 2] >= 0.5).tolist()) for a in _random_actions(rng, 1, 64)]
+
+    def sim_step(action: tuple[list[list[float]], list[bool]]) -> None:
+        try:
+            sim.step(*action)
+        except ValueError:  # the trial has ended
+            sim.new_trial("E10")
+
+    envs = {}
+    for n in sizes:
+        env = VectorEnv(n, threads=threads)
+        env.reset(seed=1)
+        envs[n] = (env, _random_actions(rng, n))
+    rates: dict[str, list[float]] = {"simulation": []}
+    rates.update({str(n): [] for n in sizes})
+    for _ in range(repeats):
+        rates["simulation"].append(2 * _steps_per_second(sim_step, sim_actions, seconds))
+        for n, (env, actions) in envs.items():
+            rates[str(n)].append(2 * n * _steps_per_second(env.step, actions, seconds))
+    simulation = statistics.median(rates["simulation"])
+    # how fast this machine runs the evaluation loop at the moment, for comparing runs
+    seconds_1, cycles_1 = _timed(bench_population(), Config.preset("paper"), 1, 1)
+    result: dict[str, Any] = {
+        "robot_steps_per_second_simulation_loop": simulation,
+        "vector_env": {n: {"robot_steps_per_second": statistics.median(rates[str(n)]),
+                           "times_simulation_loop": statistics.median(rates[str(n)]) / simulation}
+                       for n in sizes},
+        "robot_cycles_per_second_evaluation_1_thread": 2 * cycles_1 / seconds_1,
+        "threads": next(iter(envs.values()))[0].threads if envs else 0,
+        "repeats": repeats,
+        "seconds_per_measurement": seconds,
+        "vector_path": _core.vector_path(),
+    }
+    return result

@@ -497,6 +497,38 @@ def bench(threads, generations, repeats, as_json) -> None:
     click.echo(f"projected 10 x 4800 run:       {r['projected_full_experiment_seconds'] / 60:.1f} min")
 
 
+@cli.command("bench-env")
+@click.option("--sizes", default="1,64,1024", show_default=True, help="Numbers of worlds of the VectorEnv, comma-separated.")
+@click.option("--seconds", default=2.0, show_default=True, type=click.FloatRange(min=0.1),
+              help="Seconds per measurement.")
+@click.option("--repeats", default=3, show_default=True, type=click.IntRange(min=1),
+              help="Measurements of each kind; the median is reported (the machine may be shared).")
+@click.option("--threads", default=0, show_default=True, type=click.IntRange(min=0),
+              help="Threads of the VectorEnv (0 = every core).")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def bench_env(sizes, seconds, repeats, threads, as_json) -> None:
+    """Robot-steps per second of the VectorEnv against a Python loop of Simulation.step."""
+    from .bench import run_env_bench
+
+    try:
+        counts = tuple(int(s) for s in sizes.split(","))
+    except ValueError:
+        raise click.BadParameter(f"{sizes!r}: expected numbers of worlds such as 1,64,1024", param_hint="--sizes")
+    if not counts or min(counts) < 1:
+        raise click.BadParameter(f"{sizes!r}: every size must be at least 1", param_hint="--sizes")
+    r = run_env_bench(counts, seconds, repeats, threads)
+    if as_json:
+        click.echo(json.dumps(r, indent=2))
+        return
+    click.echo(f"compiled for {r['vector_path']}, {r['threads']} threads")
+    click.echo(f"Simulation.step loop:          {r['robot_steps_per_second_simulation_loop']:>12,.0f} robot-steps/s")
+    for n, v in r["vector_env"].items():
+        click.echo(f"VectorEnv, {n:>5} worlds:       {v['robot_steps_per_second']:>12,.0f} robot-steps/s"
+                   f"  (x{v['times_simulation_loop']:.1f})")
+    click.echo(f"evaluation loop, 1 thread:     {r['robot_cycles_per_second_evaluation_1_thread']:>12,.0f} robot-cycles/s"
+               "  (the machine's speed at the moment)")
+
+
 def main() -> None:
     from . import _core
 

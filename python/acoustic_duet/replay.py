@@ -30,6 +30,15 @@ def trials_of(frame):
     return trials.reset_index()
 
 
+def arena_of(config: Config) -> dict[str, Any]:
+    """The geometry the viewer and the movie draw."""
+    return {"width": config["arena.width"], "length": config["arena.length"],
+            "light_y": config["arena.side_light_y"], "zone_radius": config["arena.zone_radius"],
+            "door_half_length": config["door.half_length"], "door_half_thickness": config["door.half_thickness"],
+            "robot_radius": config["robot.radius"], "ir_range": config["sensors.ir_range"],
+            "ir_angles": [math.radians(a) for a in config["sensors.ir_angles_deg"]]}
+
+
 def replay_data(frame, trials=None, config: Config | None = None, title: str = "") -> dict[str, Any]:
     """The compact, JSON-ready form of a trace (from ``duet trace``, ``Simulation.trace()`` or a
     post-evaluation trace) that the viewer and the movie draw from."""
@@ -51,11 +60,7 @@ def replay_data(frame, trials=None, config: Config | None = None, title: str = "
     return {
         "title": title,
         "dt": config["trial.dt"],
-        "arena": {"width": config["arena.width"], "length": config["arena.length"],
-                  "light_y": config["arena.side_light_y"], "zone_radius": config["arena.zone_radius"],
-                  "door_half_length": config["door.half_length"], "door_half_thickness": config["door.half_thickness"],
-                  "robot_radius": config["robot.radius"], "ir_range": config["sensors.ir_range"],
-                  "ir_angles": [math.radians(a) for a in config["sensors.ir_angles_deg"]]},
+        "arena": arena_of(config),
         "cycles": len(frame),
         "trial": [int(t) for t in frame.trial],
         "cycle": [int(c) for c in frame.cycle],
@@ -88,13 +93,74 @@ def frames_for(cycles: int, fps: int, speed: float, dt: float) -> list[int]:
     return shown
 
 
+class Scene:
+    """The movie's drawing of the arena: walls, the two painted zones, the lights, the door and
+    the robots (a ring while a speaker sounds, a line for the heading, the trail of the trial).
+    Drawn on its own Agg canvas, so it needs no display and leaves pyplot's backend alone."""
+
+    def __init__(self, arena: dict[str, Any], figsize: tuple[float, float] = (3.2, 6.6), dpi: float = 100) -> None:
+        from matplotlib import patches
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        a = arena
+        hw, hl = a["width"] / 2, a["length"] / 2
+        self.radius = R = a["robot_radius"]
+        self.fig = Figure(figsize=figsize, dpi=dpi)
+        self.canvas = FigureCanvasAgg(self.fig)
+        ax = self.ax = self.fig.add_subplot()
+        ax.set(xlim=(-hw - 2, hw + 2), ylim=(-hl - 2, hl + 2), aspect="equal")
+        ax.axis("off")
+        ax.add_patch(patches.Rectangle((-hw, -hl), 2 * hw, 2 * hl, fill=True, facecolor="white", edgecolor="black"))
+        self.zones = [patches.Wedge((0, s * a["light_y"]), a["zone_radius"], 0 if s < 0 else 180, 180 if s < 0 else 360)
+                      for s in (-1, 1)]
+        for z in self.zones:
+            ax.add_patch(z)
+        self.lights = [patches.Circle((0, y), 1.6) for y in (-a["light_y"], a["light_y"], 0)]
+        for light in self.lights:
+            ax.add_patch(light)
+        self.door = patches.Rectangle((-a["door_half_length"], -a["door_half_thickness"]), 2 * a["door_half_length"],
+                                      2 * a["door_half_thickness"], color="#6b4f2a")
+        ax.add_patch(self.door)
+        colours = ["#1f4e9c", "#c0392b"]
+        self.bodies = [patches.Circle((0, 0), R, color=c, alpha=0.85) for c in colours]
+        self.rings = [patches.Circle((0, 0), R + 1.6, fill=False, edgecolor=c, linewidth=1.5) for c in colours]
+        for p in self.bodies + self.rings:
+            ax.add_patch(p)
+        self.noses = [ax.plot([], [], color="white", linewidth=2)[0] for _ in range(2)]
+        self.trails = [ax.plot([], [], color=c, linewidth=0.8, alpha=0.5)[0] for c in colours]
+        self.label = ax.text(0, hl + 4, "", ha="center", fontsize=8)
+
+    def draw(self, zones: tuple[str, str], lights: Any, door_angle: float, robots: Any, speakers: Any,
+             trails: Any, label: str) -> list[Any]:
+        """One frame: ``zones`` the colours near L1 and L2, ``robots`` two (x, y, heading),
+        ``trails`` two (xs, ys)."""
+        import matplotlib.transforms
+
+        for z, colour in zip(self.zones, zones):
+            z.set_facecolor("#888888" if colour == "grey" else "#111111")
+        for light, on in zip(self.lights, lights):
+            light.set_facecolor("#ffd21f" if on else "#dddddd")
+        self.door.set_transform(matplotlib.transforms.Affine2D().rotate(door_angle) + self.ax.transData)
+        R = self.radius
+        for i, (x, y, h) in enumerate(robots):
+            self.bodies[i].center = self.rings[i].center = (x, y)
+            self.rings[i].set_visible(bool(speakers[i]))
+            self.noses[i].set_data([x, x + R * math.cos(h)], [y, y + R * math.sin(h)])
+            self.trails[i].set_data(*trails[i])
+        self.label.set_text(label)
+        return [*self.bodies, *self.rings, *self.noses, *self.trails, self.door, self.label]
+
+    def rgb(self) -> np.ndarray:
+        """The frame as an (H, W, 3) uint8 array."""
+        self.canvas.draw()  # type: ignore[no-untyped-call]
+        rgba = np.asarray(self.canvas.buffer_rgba())  # type: ignore[no-untyped-call]
+        return rgba[..., :3].copy()
+
+
 def write_movie(data: dict[str, Any], out: str | Path, fps: int = 20, speed: float = 5.0) -> tuple[Path, int]:
     """Renders the replay scene frame by frame; returns the path and the number of frames."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib import animation, patches
+    from matplotlib import animation
 
     out = Path(out)
     suffix = out.suffix.lower()
@@ -103,55 +169,23 @@ def write_movie(data: dict[str, Any], out: str | Path, fps: int = 20, speed: flo
     if suffix == ".mp4" and shutil.which("ffmpeg") is None:
         raise ValueError("MP4 needs ffmpeg, which is not installed here (e.g. apt-get install ffmpeg); "
                          "write a .gif instead")
-    a = data["arena"]
-    hw, hl, R = a["width"] / 2, a["length"] / 2, a["robot_radius"]
     shown = frames_for(data["cycles"], fps, speed, data["dt"])
-    fig, ax = plt.subplots(figsize=(3.2, 6.6))
-    ax.set(xlim=(-hw - 2, hw + 2), ylim=(-hl - 2, hl + 2), aspect="equal")
-    ax.axis("off")
-    ax.add_patch(patches.Rectangle((-hw, -hl), 2 * hw, 2 * hl, fill=True, facecolor="white", edgecolor="black"))
-    zones = [patches.Wedge((0, s * a["light_y"]), a["zone_radius"], 0 if s < 0 else 180, 180 if s < 0 else 360)
-             for s in (-1, 1)]
-    for z in zones:
-        ax.add_patch(z)
-    lights = [patches.Circle((0, y), 1.6) for y in (-a["light_y"], a["light_y"], 0)]
-    for l in lights:
-        ax.add_patch(l)
-    door = patches.Rectangle((-a["door_half_length"], -a["door_half_thickness"]), 2 * a["door_half_length"],
-                             2 * a["door_half_thickness"], color="#6b4f2a")
-    ax.add_patch(door)
-    colours = ["#1f4e9c", "#c0392b"]
-    bodies = [patches.Circle((0, 0), R, color=c, alpha=0.85) for c in colours]
-    rings = [patches.Circle((0, 0), R + 1.6, fill=False, edgecolor=c, linewidth=1.5) for c in colours]
-    for p in bodies + rings:
-        ax.add_patch(p)
-    noses = [ax.plot([], [], color="white", linewidth=2)[0] for _ in range(2)]
-    trails = [ax.plot([], [], color=c, linewidth=0.8, alpha=0.5)[0] for c in colours]
-    label = ax.text(0, hl + 4, "", ha="center", fontsize=8)
+    scene = Scene(data["arena"])
 
-    def draw(k):
+    def draw(k: int) -> list[Any]:
         n = shown[k]
         trial = data["trials"][data["trial"][n]]
-        for z, colour in zip(zones, trial["zones"]):
-            z.set_facecolor("#888888" if colour == "grey" else "#111111")
-        for l, on in zip(lights, data["lights"][n]):
-            l.set_facecolor("#ffd21f" if on else "#dddddd")
-        angle = data["door"][n]
-        door.set_transform(matplotlib.transforms.Affine2D().rotate(angle) + ax.transData)
         start = data["boundaries"][data["trial"][n]]
-        for i, rob in enumerate(data["robots"]):
-            x, y, h = rob["x"][n], rob["y"][n], rob["h"][n]
-            bodies[i].center = rings[i].center = (x, y)
-            rings[i].set_visible(bool(rob["speaker"][n]))
-            noses[i].set_data([x, x + R * math.cos(h)], [y, y + R * math.sin(h)])
-            trails[i].set_data(rob["x"][start:n + 1], rob["y"][start:n + 1])
-        label.set_text(f"trial {data['trial'][n] + 1} {trial['environment']}  t = {data['cycle'][n] * data['dt']:.1f} s  "
-                       f"phase {data['phase'][n]}")
-        return [*bodies, *rings, *noses, *trails, door, label]
+        robots = data["robots"]
+        return scene.draw(
+            trial["zones"], data["lights"][n], data["door"][n],
+            [(rob["x"][n], rob["y"][n], rob["h"][n]) for rob in robots], [rob["speaker"][n] for rob in robots],
+            [(rob["x"][start:n + 1], rob["y"][start:n + 1]) for rob in robots],
+            f"trial {data['trial'][n] + 1} {trial['environment']}  t = {data['cycle'][n] * data['dt']:.1f} s  "
+            f"phase {data['phase'][n]}")
 
-    movie = animation.FuncAnimation(fig, draw, frames=len(shown), blit=False)
+    movie = animation.FuncAnimation(scene.fig, draw, frames=len(shown), blit=False)
     writer = animation.PillowWriter(fps=fps) if suffix == ".gif" else animation.FFMpegWriter(fps=fps)
     out.parent.mkdir(parents=True, exist_ok=True)
     movie.save(out, writer=writer)
-    plt.close(fig)
     return out, len(shown)

@@ -1,5 +1,6 @@
 //! PyO3 glue for duet-core: conversions, errors and releasing the GIL. No simulation logic.
 
+mod episode;
 mod errors;
 mod evolution;
 mod simulation;
@@ -136,6 +137,14 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("GENOTYPE_LENGTH", duet_core::controller::GENOTYPE_LENGTH)?;
     m.add_class::<simulation::PySimulation>()?;
     m.add_class::<evolution::PyEvolution>()?;
+    m.add_class::<episode::PyEpisode>()?;
+    m.add_class::<episode::PyVectorEnv>()?;
+    m.add_class::<episode::PyScriptedPair>()?;
+    m.add_function(wrap_pyfunction!(episode::scripted_evaluation, m)?)?;
+    m.add(
+        "EPISODE_GENERATION",
+        duet_core::task::episode::EPISODE_GENERATION,
+    )?;
     m.add_function(wrap_pyfunction!(evolution::decode, m)?)?;
     m.add_function(wrap_pyfunction!(evolution::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(evolution::trial_order, m)?)?;

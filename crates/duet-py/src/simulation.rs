@@ -18,6 +18,29 @@ pub fn parse_config(config_json: Option<&str>) -> Result<Config, Error> {
     }
 }
 
+/// The world and the current trial as a dict: cycle, phase, lights, door angle, poses (2, 3),
+/// zones done, outcome, environment, trial and the speakers of the last cycle.
+pub fn state_dict<'py>(py: Python<'py>, seq: &Sequence) -> PyResult<Bound<'py, PyDict>> {
+    let w = &seq.world;
+    let t = &seq.trial;
+    let d = PyDict::new(py);
+    d.set_item("cycle", t.cycle)?;
+    d.set_item("phase", w.phase.number())?;
+    d.set_item("lights", w.phase.lights())?;
+    d.set_item("door_angle", w.door_angle())?;
+    let poses = w
+        .poses
+        .iter()
+        .flat_map(|p| [p.position.x, p.position.y, p.heading()]);
+    d.set_item("poses", PyArray1::from_iter(py, poses).reshape([2, 3])?)?;
+    d.set_item("zone_done", t.zone_done)?;
+    d.set_item("outcome", t.outcome.map(|o| o.name()))?;
+    d.set_item("environment", w.environment.name())?;
+    d.set_item("trial", seq.trial_index)?;
+    d.set_item("speakers", w.speakers)?;
+    Ok(d)
+}
+
 #[pyclass(module = "acoustic_duet._core", name = "Simulation")]
 pub struct PySimulation {
     seq: Sequence,
@@ -106,24 +129,7 @@ impl PySimulation {
 
     /// The state as a dict (the Python wrapper turns it into a `SimState`).
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let w = &self.seq.world;
-        let t = &self.seq.trial;
-        let d = PyDict::new(py);
-        d.set_item("cycle", t.cycle)?;
-        d.set_item("phase", w.phase.number())?;
-        d.set_item("lights", w.phase.lights())?;
-        d.set_item("door_angle", w.door_angle())?;
-        let poses = w
-            .poses
-            .iter()
-            .flat_map(|p| [p.position.x, p.position.y, p.heading()]);
-        d.set_item("poses", PyArray1::from_iter(py, poses).reshape([2, 3])?)?;
-        d.set_item("zone_done", t.zone_done)?;
-        d.set_item("outcome", t.outcome.map(|o| o.name()))?;
-        d.set_item("environment", w.environment.name())?;
-        d.set_item("trial", self.seq.trial_index)?;
-        d.set_item("speakers", w.speakers)?;
-        Ok(d)
+        state_dict(py, &self.seq)
     }
 
     /// The recorded cycles so far, as columns.

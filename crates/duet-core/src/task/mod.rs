@@ -1,6 +1,7 @@
 //! The protocol: trials and their outcomes, sequences of trials with the placement rules, and
 //! per-cycle traces. The only module that knows both the world and the controllers.
 
+pub mod episode;
 pub mod evaluation;
 pub mod fitness;
 pub mod record;

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 /// `params` with the robot's body (dt, wheel separation) and where it pushes taken from
 /// `config`: half a centimetre beyond the push point of the fitness, where a straight push
 /// works on this door (MODEL 2.8; 12.5 cm on the paper's door).
-fn fitted(config: &Config, params: ScriptedParams) -> ScriptedParams {
+pub fn fitted(config: &Config, params: ScriptedParams) -> ScriptedParams {
     ScriptedParams {
         dt: config.trial.dt,
         wheel_separation: config.robot.wheel_separation,
