@@ -154,18 +154,15 @@ impl World {
     }
 
     /// Commanded displacement and heading change of robot `i` this cycle, noise included.
-    #[inline]
+    #[inline(always)]
     fn displacement(&self, i: usize, wheels: [f64; 2], rng: &mut Stream) -> (Vec2, f64) {
         let m = &self.motion;
         let max = m.max_wheel_speed;
         let mut speed = wheels.map(|w| clamp_symmetric(w, max));
-        if m.noisy {
-            speed = if m.additive_motor_noise {
-                let range = 2.0 * max;
-                speed.map(|w| w + m.motor_noise * range * (2.0 * rng.uniform() - 1.0))
-            } else {
-                speed.map(|w| w * rng.noise_factor(m.motor_noise))
-            };
+        if m.noisy && m.additive_motor_noise {
+            self.add_motor_noise(&mut speed, rng);
+        } else if m.noisy {
+            speed = speed.map(|w| w * rng.noise_factor(m.motor_noise));
         }
         let (d, dh) = drive(
             self.poses[i].dir(),
@@ -181,6 +178,16 @@ impl World {
             )
         } else {
             (d, dh)
+        }
+    }
+
+    /// Additive motor noise: a fraction of the wheels' full range, added to each speed.
+    #[cold]
+    fn add_motor_noise(&self, speed: &mut [f64; 2], rng: &mut Stream) {
+        let m = &self.motion;
+        let range = 2.0 * m.max_wheel_speed;
+        for w in speed.iter_mut() {
+            *w += m.motor_noise * range * (2.0 * rng.uniform() - 1.0);
         }
     }
 
