@@ -16,16 +16,7 @@ use duet_core::Config;
 const POPULATION: &[u8] = include_bytes!("../../../python/acoustic_duet/data/bench_population.f64");
 
 fn population() -> Vec<Genotype> {
-    POPULATION
-        .chunks_exact(8 * GENOTYPE_LENGTH)
-        .map(|row| {
-            let mut g = [0.0; GENOTYPE_LENGTH];
-            for (k, x) in row.chunks_exact(8).enumerate() {
-                g[k] = f64::from_le_bytes(x.try_into().unwrap());
-            }
-            g
-        })
-        .collect()
+    duet_core::controller::genotypes_from_le_bytes(POPULATION)
 }
 
 fn benches(c: &mut Criterion) {

@@ -25,16 +25,7 @@ fn main() {
             }
             path => std::fs::read(path).unwrap_or_else(|e| panic!("population file {path}: {e}")),
         };
-        let pop = raw
-            .chunks_exact(8 * 67)
-            .map(|row| {
-                let mut g = [0.0; 67];
-                for (k, x) in row.chunks_exact(8).enumerate() {
-                    g[k] = f64::from_le_bytes(x.try_into().unwrap());
-                }
-                g
-            })
-            .collect();
+        let pop = duet_core::controller::genotypes_from_le_bytes(&raw);
         Evolution::resume(&Config::default(), 1, 1000, pop).unwrap()
     } else {
         Evolution::new(&Config::default(), 1)

@@ -1,7 +1,7 @@
 //! The model's named variants: oracle Sc (MODEL 4.6) and the door's hinge threshold and contact
 //! friction (MODEL 2.9), seen through whole evaluations.
 
-use duet_core::controller::{Genotype, GENOTYPE_LENGTH};
+use duet_core::controller::{genotypes_from_le_bytes, Genotype};
 use duet_core::sim::Rotation;
 use duet_core::task::{post_evaluate, Intervention};
 use duet_core::Config;
@@ -10,8 +10,7 @@ use duet_core::Config;
 /// push the door.
 fn genotype(n: u64) -> Genotype {
     let raw = include_bytes!("../../../python/acoustic_duet/data/bench_population.f64");
-    let row = &raw[8 * GENOTYPE_LENGTH * n as usize..][..8 * GENOTYPE_LENGTH];
-    std::array::from_fn(|k| f64::from_le_bytes(row[8 * k..8 * k + 8].try_into().unwrap()))
+    genotypes_from_le_bytes(raw)[n as usize]
 }
 
 fn oracle() -> Config {
@@ -126,7 +125,12 @@ fn the_phase_two_oracle_holds_sc_at_zero_until_phase_two() {
 
     let mut config = Config::default();
     config.controller.sc_source = "oracle_phase2".into();
-    let order = [Environment::E10, Environment::E00, Environment::E01, Environment::E11];
+    let order = [
+        Environment::E10,
+        Environment::E00,
+        Environment::E01,
+        Environment::E11,
+    ];
     let (mut phase_one, mut phase_two) = (0, 0);
     for n in 0..4 {
         let (e, trace) = trace_sequence(&config, &genotype(n), 5, n, &order, &Intervention::NONE);
@@ -144,5 +148,8 @@ fn the_phase_two_oracle_holds_sc_at_zero_until_phase_two() {
             }
         }
     }
-    assert!(phase_one > 500 && phase_two > 500, "{phase_one} {phase_two}");
+    assert!(
+        phase_one > 500 && phase_two > 500,
+        "{phase_one} {phase_two}"
+    );
 }

@@ -21,6 +21,18 @@ pub struct Decoded {
     pub mc: CtrnnParams,
 }
 
+/// Genotypes stored as little-endian f64, 67 to a row (the bench population's file format);
+/// a trailing partial row is ignored.
+pub fn genotypes_from_le_bytes(raw: &[u8]) -> Vec<Genotype> {
+    raw.chunks_exact(8 * GENOTYPE_LENGTH)
+        .map(|row| {
+            std::array::from_fn(|k| {
+                f64::from_le_bytes(row[8 * k..8 * k + 8].try_into().expect("8 bytes"))
+            })
+        })
+        .collect()
+}
+
 fn lerp(lo: f64, hi: f64, x: f64) -> f64 {
     lo + (hi - lo) * x
 }
@@ -56,6 +68,20 @@ pub fn decode(genes: &Genotype, c: &ControllerConfig) -> Decoded {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn genotypes_read_back_from_their_bytes() {
+        let genes: Vec<Genotype> = (0..3)
+            .map(|n| std::array::from_fn(|k| (n * 67 + k) as f64 / 300.0))
+            .collect();
+        let mut raw: Vec<u8> = genes
+            .iter()
+            .flatten()
+            .flat_map(|x| x.to_le_bytes())
+            .collect();
+        raw.extend([0u8; 5]);
+        assert_eq!(genotypes_from_le_bytes(&raw), genes);
+    }
 
     #[test]
     fn mm_has_its_own_ranges() {

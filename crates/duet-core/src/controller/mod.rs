@@ -8,7 +8,7 @@ pub mod network;
 pub mod reactive;
 pub mod scripted;
 
-pub use genotype::{decode, Decoded, Genotype, GENOTYPE_LENGTH};
+pub use genotype::{decode, genotypes_from_le_bytes, Decoded, Genotype, GENOTYPE_LENGTH};
 pub use network::Network;
 pub use scripted::{ScSignal, ScriptedController, ScriptedParams, Strategy};
 

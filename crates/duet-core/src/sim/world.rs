@@ -410,10 +410,16 @@ mod tests {
         let mut lit = 0;
         for _ in 0..50 {
             let r = w.sense(&mut rng)[0];
-            assert!(r[IR1..=IR5].iter().all(|&x| (0.0..=0.1).contains(&x)), "{r:?}");
+            assert!(
+                r[IR1..=IR5].iter().all(|&x| (0.0..=0.1).contains(&x)),
+                "{r:?}"
+            );
             lit += r[IR1..=IR5].iter().filter(|&&x| x > 0.0).count();
         }
-        assert!(lit > 50, "about half the rays read a little noise: {lit} of 250");
+        assert!(
+            lit > 50,
+            "about half the rays read a little noise: {lit} of 250"
+        );
     }
 
     #[test]

@@ -595,17 +595,7 @@ mod tests {
     use crate::task::evaluation::evaluate_group;
     use crate::task::scripted::fitted;
 
-    fn evolved(count: usize) -> Vec<Genotype> {
-        let raw = include_bytes!("../../../../python/acoustic_duet/data/bench_population.f64");
-        raw.chunks_exact(8 * GENOTYPE_LENGTH)
-            .take(count)
-            .map(|row| {
-                std::array::from_fn(|k| {
-                    f64::from_le_bytes(row[8 * k..8 * k + 8].try_into().unwrap())
-                })
-            })
-            .collect()
-    }
+    use crate::task::evaluation::tests::evolved;
 
     fn scripted(config: &Config) -> [ScriptedController; 2] {
         let robot = ScriptedController::new(fitted(config, Default::default()));

@@ -351,22 +351,17 @@ pub fn evaluate_population(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::controller::GENOTYPE_LENGTH;
 
     /// The first genotypes of the evolved population `duet bench` uses: they reach phase 2,
     /// push the door and talk, so every part of the loop runs.
-    fn evolved(count: usize) -> Vec<Genotype> {
+    pub(crate) fn evolved(count: usize) -> Vec<Genotype> {
         let raw = include_bytes!("../../../../python/acoustic_duet/data/bench_population.f64");
-        raw.chunks_exact(8 * GENOTYPE_LENGTH)
-            .take(count)
-            .map(|row| {
-                std::array::from_fn(|k| {
-                    f64::from_le_bytes(row[8 * k..8 * k + 8].try_into().unwrap())
-                })
-            })
-            .collect()
+        let mut all = crate::controller::genotypes_from_le_bytes(raw);
+        all.truncate(count);
+        all
     }
 
     #[test]

@@ -164,7 +164,9 @@ impl TrialScorer {
     fn approach_distance(&self, w: &World, i: usize) -> f64 {
         let p = w.poses[i].position;
         match self.p.shaping {
-            Phase2Shaping::PushPoint | Phase2Shaping::PressCredit => (p - self.push_point(i)).norm(),
+            Phase2Shaping::PushPoint | Phase2Shaping::PressCredit => {
+                (p - self.push_point(i)).norm()
+            }
             Phase2Shaping::Door => (w.door_axis().distance(p) - w.door.clearance).max(0.0),
             Phase2Shaping::GoalDistance => self.goal(w, i),
         }
