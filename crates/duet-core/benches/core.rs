@@ -4,7 +4,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use duet_core::controller::{Controller, Genotype, Network, GENOTYPE_LENGTH};
+use duet_core::controller::{Controller, Genotype, Network};
 use duet_core::evolution::Evolution;
 use duet_core::rng::StreamKey;
 use duet_core::sim::{Environment, Phase};

@@ -591,7 +591,7 @@ fn step_chunk_on<I: Isa>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::{Controller, Genotype, Network, ScriptedController, GENOTYPE_LENGTH};
+    use crate::controller::{Controller, Network, ScriptedController};
     use crate::task::evaluation::evaluate_group;
     use crate::task::scripted::fitted;
 
