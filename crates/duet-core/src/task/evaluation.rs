@@ -353,7 +353,6 @@ pub fn evaluate_population(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::controller::GENOTYPE_LENGTH;
 
     /// The first genotypes of the evolved population `duet bench` uses: they reach phase 2,
     /// push the door and talk, so every part of the loop runs.
