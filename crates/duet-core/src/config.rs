@@ -225,118 +225,76 @@ pub struct Config {
     pub ga: GaConfig,
 }
 
-/// Partial phase-2 credit (MODEL 6, the `fitness.phase2_shaping` field).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Phase2Shaping {
-    PushPoint,
-    Door,
-    GoalDistance,
-    PressCredit,
+/// A config field that names one of a few choices: the enum, its `parse` from the field's
+/// text, and the one-line error that lists the choices.
+macro_rules! named_choice {
+    (
+        $(#[$meta:meta])*
+        $field:literal => pub enum $name:ident { $( $variant:ident = $text:literal, )+ }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum $name { $( $variant, )+ }
+
+        impl $name {
+            pub const NAMES: &'static [&'static str] = &[$( $text, )+];
+
+            pub fn parse(name: &str) -> Result<Self, Error> {
+                match name {
+                    $( $text => Ok(Self::$variant), )+
+                    other => Err(Error::invalid(
+                        $field,
+                        format!("{other:?}"),
+                        &format!("one of {}", Self::NAMES.join(", ")),
+                    )),
+                }
+            }
+        }
+    };
 }
 
-impl Phase2Shaping {
-    pub const NAMES: [&'static str; 4] = ["push_point", "door", "goal_distance", "press_credit"];
-
-    pub fn parse(name: &str) -> Result<Self, Error> {
-        match name {
-            "push_point" => Ok(Self::PushPoint),
-            "door" => Ok(Self::Door),
-            "goal_distance" => Ok(Self::GoalDistance),
-            "press_credit" => Ok(Self::PressCredit),
-            other => Err(Error::invalid(
-                "fitness.phase2_shaping",
-                format!("{other:?}"),
-                "one of push_point, door, goal_distance, press_credit",
-            )),
-        }
+named_choice! {
+    /// Partial phase-2 credit (MODEL 6, the `fitness.phase2_shaping` field).
+    "fitness.phase2_shaping" => pub enum Phase2Shaping {
+        PushPoint = "push_point",
+        Door = "door",
+        GoalDistance = "goal_distance",
+        PressCredit = "press_credit",
     }
 }
 
-/// Which cycles the categorisation score c_i counts (MODEL 6, the `fitness.categorisation_span`
-/// field).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CategorisationSpan {
-    ToCycle900,
-    ToTrialEnd,
-}
-
-impl CategorisationSpan {
-    pub fn parse(name: &str) -> Result<Self, Error> {
-        match name {
-            "to_cycle_900" => Ok(Self::ToCycle900),
-            "to_trial_end" => Ok(Self::ToTrialEnd),
-            other => Err(Error::invalid(
-                "fitness.categorisation_span",
-                format!("{other:?}"),
-                "one of to_cycle_900, to_trial_end",
-            )),
-        }
+named_choice! {
+    /// Which cycles the categorisation score c_i counts (MODEL 6, the
+    /// `fitness.categorisation_span` field).
+    "fitness.categorisation_span" => pub enum CategorisationSpan {
+        ToCycle900 = "to_cycle_900",
+        ToTrialEnd = "to_trial_end",
     }
 }
 
-/// How noise enters a reading or a wheel speed (the `noise.form` field).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum NoiseForm {
-    Multiplicative,
-    Additive,
-}
-
-impl NoiseForm {
-    pub fn parse(name: &str) -> Result<Self, Error> {
-        match name {
-            "multiplicative" => Ok(Self::Multiplicative),
-            "additive" => Ok(Self::Additive),
-            other => Err(Error::invalid(
-                "noise.form",
-                format!("{other:?}"),
-                "one of multiplicative, additive",
-            )),
-        }
+named_choice! {
+    /// How noise enters a reading or a wheel speed (the `noise.form` field).
+    "noise.form" => pub enum NoiseForm {
+        Multiplicative = "multiplicative",
+        Additive = "additive",
     }
 }
 
-/// Where MM's Sc comes from (MODEL 4.6, the `controller.sc_source` field).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ScSource {
-    Network,
-    Oracle,
-    OraclePhase2,
-}
-
-impl ScSource {
-    pub fn parse(name: &str) -> Result<Self, Error> {
-        match name {
-            "network" => Ok(Self::Network),
-            "oracle" => Ok(Self::Oracle),
-            "oracle_phase2" => Ok(Self::OraclePhase2),
-            other => Err(Error::invalid(
-                "controller.sc_source",
-                format!("{other:?}"),
-                "one of network, oracle, oracle_phase2",
-            )),
-        }
+named_choice! {
+    /// Where MM's Sc comes from (MODEL 4.6, the `controller.sc_source` field).
+    "controller.sc_source" => pub enum ScSource {
+        Network = "network",
+        Oracle = "oracle",
+        OraclePhase2 = "oracle_phase2",
     }
 }
 
-/// What counts as working an arm of the door for trial-and-error (the `trial.trial_and_error`
-/// field).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TrialAndErrorRule {
-    Touch,
-    Press,
-}
-
-impl TrialAndErrorRule {
-    pub fn parse(name: &str) -> Result<Self, Error> {
-        match name {
-            "touch" => Ok(Self::Touch),
-            "press" => Ok(Self::Press),
-            other => Err(Error::invalid(
-                "trial.trial_and_error",
-                format!("{other:?}"),
-                "one of touch, press",
-            )),
-        }
+named_choice! {
+    /// What counts as working an arm of the door for trial-and-error (the
+    /// `trial.trial_and_error` field).
+    "trial.trial_and_error" => pub enum TrialAndErrorRule {
+        Touch = "touch",
+        Press = "press",
     }
 }
 

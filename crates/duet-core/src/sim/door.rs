@@ -230,9 +230,6 @@ impl Door {
         let Some(press) = press else {
             return d;
         };
-        if self.friction == 0.0 {
-            return d;
-        }
         let along = d.dot(axis.dir);
         let grip = self.friction * press.normal_push;
         let kept = if along.abs() <= grip {
