@@ -5,6 +5,8 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py data/replication/champions --categorisation
     python experiments/diagnose.py runs/oracle-paper --mirror
     python experiments/diagnose.py runs/oracle-paper --sc-weights
+    python experiments/diagnose.py runs/oracle-phase2 --door-work
+    python experiments/diagnose.py runs/oracle-phase2 --two-way-search 150   (needs pycma: pip install cma)
 """
 
 import argparse
@@ -27,6 +29,11 @@ parser.add_argument("--mirror", action="store_true",
                     help="Instead: each champion and its mirror image, with Sc as configured and clamped to 0 and 1.")
 parser.add_argument("--sc-weights", action="store_true",
                     help="Instead: the best each champion does in each rotation over a grid of its two Sc weights.")
+parser.add_argument("--door-work", action="store_true",
+                    help="Instead: per rotation, how far each champion opens the door when it fails, and from what lever.")
+parser.add_argument("--two-way-search", type=int, metavar="ITERATIONS",
+                    help="Instead: CMA-ES from each champion's MM aimed at its weaker rotation, ITERATIONS iterations.")
+parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
 
@@ -34,7 +41,7 @@ def champions():
     """Each run's champion, for runs with at least one stored generation."""
     with ad.RunStore.open(args.store) as store:
         for info in store.runs():
-            if info.done:
+            if info.done and (not args.runs or info.run in args.runs):
                 yield info, select_genotype(store, info.run, "best")
 
 
@@ -50,6 +57,32 @@ if args.sc_weights:
         at_champion = t[(t.iloc[:, 0] == champ.genotype[14]) & (t.iloc[:, 1] == champ.genotype[15])].iloc[0]
         print(f"| {info.run} | {info.condition} | {max(at_champion.iloc[2], at_champion.iloc[3]):.0f} | {a.max():.0f} "
               f"| {c.max():.0f} | {np.minimum(a, c).max():.0f} |", flush=True)
+    raise SystemExit
+
+if args.door_work:
+    from acoustic_duet.diagnosis import door_work
+
+    print("| run | condition | rotation | success % | failed trials with the door moved % "
+          "| largest opening in failed trials (deg) | median lever while the door turned (cm) |")
+    print("|---|---|---|---|---|---|---|")
+    for info, champ in champions():
+        for row in door_work(champ.genotype, champ.run.config).itertuples(index=False):
+            print(f"| {info.run} | {info.condition} | {row[0]} | {row[2]:.0f} | {row[3]:.0f} | {row[4]:.1f} | {row[5]:.1f} |",
+                  flush=True)
+    raise SystemExit
+
+if args.two_way_search:
+    from acoustic_duet.diagnosis import two_way_search
+
+    print("| run | condition | champion: anticlockwise % / clockwise % (first iteration's best) "
+          "| best weaker-rotation success % in any iteration | last iteration's best: anticlockwise % / clockwise % |")
+    print("|---|---|---|---|---|")
+    for info, champ in champions():
+        history, _ = two_way_search(champ.genotype, champ.run.config, iterations=args.two_way_search)
+        weaker = history[["anticlockwise success %", "clockwise success %"]].min(axis=1)
+        first, last = history.iloc[0], history.iloc[-1]
+        print(f"| {info.run} | {info.condition} | {first.iloc[2]:.0f} / {first.iloc[3]:.0f} | {weaker.max():.0f} "
+              f"| {last.iloc[2]:.0f} / {last.iloc[3]:.0f} |", flush=True)
     raise SystemExit
 
 if args.mirror:

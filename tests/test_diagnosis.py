@@ -84,3 +84,32 @@ def test_the_sc_weight_sweep_covers_the_grid_and_sc_weights_matter(champion):
     assert own["clockwise success %"].iloc[0] > 50 and t["clockwise success %"].min() < 20
     with pytest.raises(ValueError, match="steps"):
         sc_weight_sweep(champion.best_genotype(), champion.config, steps=1)
+
+
+PHASE2_SCREEN = CHAMPIONS.parent / "screens" / "oracle-phase2" / "champions"
+
+
+def test_door_work_finds_the_failing_rotation_worked_open_from_next_to_the_pivot():
+    from acoustic_duet.diagnosis import door_work
+
+    # seed 4's champion of the phase-2 oracle screen opens anticlockwise; clockwise, it only
+    # nudges the door from a couple of centimetres off the pivot
+    run = ad.load_run(PHASE2_SCREEN, 3)
+    t = door_work(run.best_genotype(), run.config, sequences=2).set_index("rotation")
+    assert t.loc["anticlockwise", "success %"] > 90 and t.loc["clockwise", "success %"] == 0
+    assert t.loc["clockwise", "failed trials with the door moved %"] > 50
+    assert t.loc["clockwise", "median lever while turning (cm)"] < 4 < t.loc["anticlockwise", "median lever while turning (cm)"]
+    assert 0 < t.loc["clockwise", "largest opening in failed trials (deg)"] < 45
+
+
+def test_two_way_search_moves_only_mm_and_reports_each_iteration():
+    pytest.importorskip("cma")
+    from acoustic_duet.diagnosis import two_way_search
+
+    run = ad.load_run(PHASE2_SCREEN, 3)
+    genes = run.best_genotype()
+    history, best = two_way_search(genes, run.config, iterations=2, population=4, keys=1, threads=1)
+    assert list(history.iteration) == [0, 1]
+    assert np.array_equal(best[18:], genes[18:]) and best.shape == genes.shape
+    assert ((0 <= history["anticlockwise success %"]) & (history["anticlockwise success %"] <= 100)).all()
+    assert (history.objective <= 1.5).all() and (history.objective >= 0).all()

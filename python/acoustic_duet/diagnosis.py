@@ -151,3 +151,82 @@ def sc_weight_sweep(genotype: Any, config: Any = None, steps: int = 11, evaluati
         rows.append({"gene 14 (Sc to left wheel)": genes[14], "gene 15 (Sc to right wheel)": genes[15],
                      "anticlockwise success %": 100 * anticlockwise, "clockwise success %": 100 * clockwise})
     return pd.DataFrame(rows)
+
+
+def door_work(genotype: Any, config: Any = None, sequences: int = 6, seed: int = 0):
+    """How a group moves the door in each rotation: over ``sequences`` post-evaluation
+    sequences (E10, E01, E00, E11, trace keys 0..sequences-1), per rotation, the success, the
+    share of failed trials in which the door opened at all, their mean largest opening, and the
+    robots' median lever (distance of the centre from the pivot along the bar) at the cycles the
+    door turned. A lever of a few centimetres is the kinematic door's turn by dn / s working the
+    door open from next to the pivot (MODEL 2.4), which a hinge with friction would not let move.
+    One row per rotation."""
+    import pandas as pd
+
+    from .post import trace_sequence
+
+    g = as_genotypes(genotype, "genotype")[0]
+    config = Config.coerce(config)
+    rows = {"anticlockwise": [], "clockwise": []}
+    levers = {"anticlockwise": [], "clockwise": []}
+    for index in range(sequences):
+        frame, trials, _ = trace_sequence(g, config, seed=seed, index=index)
+        for t, trial in trials.iterrows():
+            rotation = "anticlockwise" if trial.environment in ANTICLOCKWISE else "clockwise"
+            f = frame[frame.trial == t]
+            angle = f.door_angle.to_numpy()
+            turned = np.flatnonzero(np.abs(np.diff(angle)) > 1e-9) + 1
+            for r in ("r0", "r1"):
+                x, y = f[f"{r}_x"].to_numpy()[turned], f[f"{r}_y"].to_numpy()[turned]
+                levers[rotation].extend(np.abs(x * np.cos(angle[turned]) + y * np.sin(angle[turned])))
+            rows[rotation].append((trial.outcome == "success", turned.size > 0, np.degrees(np.abs(angle).max())))
+    out = []
+    for rotation, trial_rows in rows.items():
+        success = np.array([r[0] for r in trial_rows])
+        failed = [r for r in trial_rows if not r[0]]
+        out.append({"rotation": rotation, "trials": len(trial_rows), "success %": 100 * success.mean(),
+                    "failed trials with the door moved %": 100 * np.mean([r[1] for r in failed]) if failed else np.nan,
+                    "largest opening in failed trials (deg)": np.mean([r[2] for r in failed]) if failed else np.nan,
+                    "median lever while turning (cm)": float(np.median(levers[rotation])) if levers[rotation] else np.nan})
+    return pd.DataFrame(out)
+
+
+def two_way_search(genotype: Any, config: Any = None, iterations: int = 150, sigma: float = 0.1,
+                   population: int = 24, keys: int = 3, seed: int = 1, threads: int = 0):
+    """Whether a two-way MM lies near a champion: CMA-ES (pycma) over MM's 18 genes, started
+    at the champion's, maximising the weaker rotation (its mean trial score / 3.4 plus half its
+    success), each candidate evaluated on ``keys`` generation keys of 8 trials (MC's genes stay
+    the champion's). A search aimed straight at the second rotation, with none of the GA's
+    handicaps: if it finds nothing within ``sigma`` of the champion, the GA's failure is not
+    for want of trying nearby. Returns (history, best genotype): one row per iteration with the
+    best candidate's objective and its success in each rotation."""
+    import cma
+    import pandas as pd
+
+    g = as_genotypes(genotype, "genotype")[0]
+    config = Config.coerce(config)
+    es = cma.CMAEvolutionStrategy(g[:18].tolist(), sigma, {"popsize": population, "seed": seed,
+                                                            "bounds": [0, 1], "verbose": -9})
+    rows, best = [], (-np.inf, g)
+    for iteration in range(iterations):
+        candidates = es.ask()
+        genotypes = np.repeat(g[None, :], len(candidates), 0)
+        genotypes[:, :18] = np.clip(candidates, 0, 1)
+        trials = pd.concat([evaluate(genotypes, config, seed=seed, generation=iteration * keys + k, threads=threads).trials
+                            for k in range(keys)])
+        anticlockwise = trials.environment.isin(ANTICLOCKWISE)
+        success = (trials.outcome == "success").astype(float)
+        by = {name: (trials.F[mask].groupby(trials.genotype[mask]).mean().to_numpy(),
+                     success[mask].groupby(trials.genotype[mask]).mean().to_numpy())
+              for name, mask in (("anticlockwise", anticlockwise), ("clockwise", ~anticlockwise))}
+        weaker_f = np.minimum(by["anticlockwise"][0], by["clockwise"][0])
+        weaker_success = np.minimum(by["anticlockwise"][1], by["clockwise"][1])
+        objective = weaker_f / 3.4 + 0.5 * weaker_success
+        es.tell(candidates, (-objective).tolist())
+        i = int(np.argmax(objective))
+        if objective[i] > best[0]:
+            best = (objective[i], genotypes[i])
+        rows.append({"iteration": iteration, "objective": objective[i],
+                     "anticlockwise success %": 100 * by["anticlockwise"][1][i],
+                     "clockwise success %": 100 * by["clockwise"][1][i]})
+    return pd.DataFrame(rows), best[1]
