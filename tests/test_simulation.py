@@ -143,11 +143,22 @@ def test_same_seed_same_trace_and_noise_switch():
         assert col in a.columns
 
 
-def test_scripted_reference_solves_every_environment():
-    summary = ad.run_scripted(trials=20, seed=4)
+@pytest.mark.parametrize("preset", ["paper", "physical"])
+def test_scripted_reference_solves_every_environment(preset):
+    summary = ad.run_scripted(trials=20, seed=4, config=preset)
     for env in ad.ENVIRONMENTS:
         assert summary[env]["trials"] == 20
         assert summary[env]["success_rate"] >= 0.95, summary
+
+
+def test_the_physical_preset_door_does_not_turn_for_pushes_next_to_the_pivot():
+    from acoustic_duet.physics import run_kinematic, straight
+
+    config = ad.Config.preset("physical")
+    lever_sum, friction = config["door.min_lever_sum"], config["door.friction"]
+    assert run_kinematic(straight("anticlockwise", 4), lever_sum, friction).cls == "blocked"
+    assert run_kinematic(straight("anticlockwise", 14), lever_sum, friction).cls == "opens"
+    assert run_kinematic(straight("anticlockwise", 4), 0.0, 0.0).cls == "opens", "the paper preset's door does"
 
 
 @pytest.mark.parametrize("kwargs, fragment", [

@@ -26,6 +26,10 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
     # tell its own voice from its partner's (docs/replication.md)
     "sc-trial-end-partner-voice": {"fitness": {"categorisation_span": "to_trial_end"},
                                    "sensors": {"hear_own_voice": False}},
+    # the door held by a hinge that one robot cannot turn from the farthest point it reaches on
+    # the shut bar, with robot-bar friction, as matched against the rigid-body reference; the
+    # push point where a straight push opens it (docs/model.md, the door checked against physics)
+    "physical": {"door": {"min_lever_sum": 20.0, "friction": 0.5}, "fitness": {"push_point_along": 14.0}},
 }
 
 
