@@ -27,9 +27,11 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
     "sc-trial-end-partner-voice": {"fitness": {"categorisation_span": "to_trial_end"},
                                    "sensors": {"hear_own_voice": False}},
     # the door held by a hinge that one robot cannot turn from the farthest point it reaches on
-    # the shut bar, with robot-bar friction, as matched against the rigid-body reference; the
-    # push point where a straight push opens it (docs/model.md, the door checked against physics)
-    "physical": {"door": {"min_lever_sum": 20.0, "friction": 0.5}, "fitness": {"push_point_along": 14.0}},
+    # the shut bar, with robot-bar friction, as matched against the rigid-body reference, and the
+    # push point where a straight push opens it; L1 and L2 in the open floor, so that a robot at
+    # its zone does not see what it sees at the door (docs/model.md, the physical preset)
+    "physical": {"door": {"min_lever_sum": 20.0, "friction": 0.5}, "fitness": {"push_point_along": 14.0},
+                 "arena": {"side_light_y": 40.0}},
 }
 
 
