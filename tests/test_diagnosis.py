@@ -113,3 +113,11 @@ def test_two_way_search_moves_only_mm_and_reports_each_iteration():
     assert np.array_equal(best[18:], genes[18:]) and best.shape == genes.shape
     assert ((0 <= history["anticlockwise success %"]) & (history["anticlockwise success %"] <= 100)).all()
     assert (history.objective <= 1.5).all() and (history.objective >= 0).all()
+
+
+def test_the_zone_and_the_door_look_alike_only_with_the_lights_at_the_end_walls():
+    from acoustic_duet.diagnosis import zone_door_twins
+
+    assert zone_door_twins("paper") < 0.05
+    assert zone_door_twins("physical") > 0.5
+    assert zone_door_twins({"arena": {"side_light_y": 40.0}}) > 0.5

@@ -230,3 +230,35 @@ def two_way_search(genotype: Any, config: Any = None, iterations: int = 150, sig
                      "anticlockwise success %": 100 * by["anticlockwise"][1][i],
                      "clockwise success %": 100 * by["clockwise"][1][i]})
     return pd.DataFrame(rows), best[1]
+
+
+def zone_door_twins(config: Any = None) -> float:
+    """How different a robot's MM readings (IR1..IR5, AL1, AL2) are at its zone in phase 1 and
+    at the door in phase 2, at the same pose relative to the obstacle in front of it: the lower
+    robot facing the end wall, and the upper robot facing the door from above, where the first
+    scene lies 60 cm down the arena, at surface gaps of 0.05 to 20 cm, offsets of up to 14 cm
+    from the middle and headings tilted up to 0.6 rad; noise off. The largest difference in any
+    reading over the 210 poses: near 0 means MM cannot tell the two places apart, so that with
+    the same Sc a push on the door is also a push into the end wall."""
+    from .simulation import Simulation
+
+    config = Config.coerce(config)
+    wall_y = config["arena.length"] / 2
+    half_thickness, radius = config["door.half_thickness"], config["robot.radius"]
+
+    def readings(phase: int, x: float, gap: float, tilt: float) -> np.ndarray:
+        sim = Simulation(environment="E00", seed=0, noise=False, start_phase=phase, config=config)
+        if phase == 1:
+            sim.place(1, 0.0, wall_y - 20.0, 0.0)
+            sim.place(0, x, -wall_y + radius + gap, -np.pi / 2 + tilt)
+        else:
+            sim.place(1, 0.0, -wall_y + 20.0, 0.0)
+            sim.place(0, x, half_thickness + radius + gap, -np.pi / 2 + tilt)
+        return sim.observe()[0, :7]
+
+    worst = 0.0
+    for x in (-14.0, -8.0, -4.0, 0.0, 4.0, 8.0, 14.0):
+        for gap in (0.05, 1.0, 3.0, 6.0, 10.0, 20.0):
+            for tilt in (-0.6, -0.3, 0.0, 0.3, 0.6):
+                worst = max(worst, float(np.abs(readings(1, x, gap, tilt) - readings(2, x, gap, tilt)).max()))
+    return worst
