@@ -26,6 +26,9 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
     # tell its own voice from its partner's (docs/replication.md)
     "sc-trial-end-partner-voice": {"fitness": {"categorisation_span": "to_trial_end"},
                                    "sensors": {"hear_own_voice": False}},
+    # L1 and L2 in the open floor, 40 cm from the door, so that a robot at its zone does not see
+    # what it sees at the door (docs/model.md, why the lights move)
+    "lights-inside": {"arena": {"side_light_y": 40.0}},
     # the door held by a hinge that one robot cannot turn from the farthest point it reaches on
     # the shut bar, with robot-bar friction, as matched against the rigid-body reference, and the
     # push point where a straight push opens it; L1 and L2 in the open floor, so that a robot at
