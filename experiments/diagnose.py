@@ -63,12 +63,12 @@ if args.door_work:
     from acoustic_duet.diagnosis import door_work
 
     print("| run | condition | rotation | success % | failed trials with the door moved % "
-          "| largest opening in failed trials (deg) | median lever while the door turned (cm) |")
-    print("|---|---|---|---|---|---|---|")
+          "| largest opening in failed trials (deg) | median lever while the door turned (cm) | driving forwards then % |")
+    print("|---|---|---|---|---|---|---|---|")
     for info, champ in champions():
         for row in door_work(champ.genotype, champ.run.config).itertuples(index=False):
-            print(f"| {info.run} | {info.condition} | {row[0]} | {row[2]:.0f} | {row[3]:.0f} | {row[4]:.1f} | {row[5]:.1f} |",
-                  flush=True)
+            print(f"| {info.run} | {info.condition} | {row[0]} | {row[2]:.0f} | {row[3]:.0f} | {row[4]:.1f} | {row[5]:.1f} "
+                  f"| {row[6]:.0f} |", flush=True)
     raise SystemExit
 
 if args.two_way_search:

@@ -100,6 +100,8 @@ def test_door_work_finds_the_failing_rotation_worked_open_from_next_to_the_pivot
     assert t.loc["clockwise", "failed trials with the door moved %"] > 50
     assert t.loc["clockwise", "median lever while turning (cm)"] < 4 < t.loc["anticlockwise", "median lever while turning (cm)"]
     assert 0 < t.loc["clockwise", "largest opening in failed trials (deg)"] < 45
+    # it opens the door reversing into it, and nudges it the other way driving forwards
+    assert t.loc["anticlockwise", "forwards while turning %"] < 10 < 90 < t.loc["clockwise", "forwards while turning %"]
 
 
 def test_two_way_search_moves_only_mm_and_reports_each_iteration():

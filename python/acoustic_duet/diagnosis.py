@@ -158,7 +158,8 @@ def door_work(genotype: Any, config: Any = None, sequences: int = 6, seed: int =
     sequences (E10, E01, E00, E11, trace keys 0..sequences-1), per rotation, the success, the
     share of failed trials in which the door opened at all, their mean largest opening, and the
     robots' median lever (distance of the centre from the pivot along the bar) at the cycles the
-    door turned. A lever of a few centimetres is the kinematic door's turn by dn / s working the
+    door turned, and the share of those robot-cycles in which the robot drove forwards (its two
+    wheels' mean speed above 0) rather than reversing. A lever of a few centimetres is the kinematic door's turn by dn / s working the
     door open from next to the pivot (MODEL 2.4), which a hinge with friction would not let move.
     One row per rotation."""
     import pandas as pd
@@ -169,6 +170,7 @@ def door_work(genotype: Any, config: Any = None, sequences: int = 6, seed: int =
     config = Config.coerce(config)
     rows = {"anticlockwise": [], "clockwise": []}
     levers = {"anticlockwise": [], "clockwise": []}
+    forwards = {"anticlockwise": [], "clockwise": []}
     for index in range(sequences):
         frame, trials, _ = trace_sequence(g, config, seed=seed, index=index)
         for t, trial in trials.iterrows():
@@ -179,6 +181,8 @@ def door_work(genotype: Any, config: Any = None, sequences: int = 6, seed: int =
             for r in ("r0", "r1"):
                 x, y = f[f"{r}_x"].to_numpy()[turned], f[f"{r}_y"].to_numpy()[turned]
                 levers[rotation].extend(np.abs(x * np.cos(angle[turned]) + y * np.sin(angle[turned])))
+                speed = (f[f"{r}_left"].to_numpy() + f[f"{r}_right"].to_numpy())[turned] / 2
+                forwards[rotation].extend(speed > 0)
             rows[rotation].append((trial.outcome == "success", turned.size > 0, np.degrees(np.abs(angle).max())))
     out = []
     for rotation, trial_rows in rows.items():
@@ -187,7 +191,8 @@ def door_work(genotype: Any, config: Any = None, sequences: int = 6, seed: int =
         out.append({"rotation": rotation, "trials": len(trial_rows), "success %": 100 * success.mean(),
                     "failed trials with the door moved %": 100 * np.mean([r[1] for r in failed]) if failed else np.nan,
                     "largest opening in failed trials (deg)": np.mean([r[2] for r in failed]) if failed else np.nan,
-                    "median lever while turning (cm)": float(np.median(levers[rotation])) if levers[rotation] else np.nan})
+                    "median lever while turning (cm)": float(np.median(levers[rotation])) if levers[rotation] else np.nan,
+                    "forwards while turning %": 100 * float(np.mean(forwards[rotation])) if forwards[rotation] else np.nan})
     return pd.DataFrame(out)
 
 
