@@ -33,6 +33,15 @@ def test_every_champion_verifies_to_the_bit(duet):
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
 
+def test_every_screen_champion_verifies_to_the_bit(duet):
+    screens = sorted((DATA / "screens").glob("*/champions"))
+    assert len(screens) >= 7
+    for champions in screens:
+        runs = len(ad.RunStore.open(champions).runs())
+        proc = duet("verify", champions, check=True)
+        assert runs > 0 and proc.stdout.count("all identical to the bit") == runs, champions
+
+
 def test_phase_two_measures_see_a_categorisation_the_sound_settles_late():
     from acoustic_duet.post import Intervention
     from acoustic_duet.protocol import protocol_measures
