@@ -37,6 +37,12 @@ parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-base
 args = parser.parse_args()
 
 
+def print_header(*columns: str) -> None:
+    """A Markdown table's header row and the separator below it."""
+    print("| " + " | ".join(columns) + " |")
+    print("|" + "---|" * len(columns))
+
+
 def champions():
     """Each run's champion, for runs with at least one stored generation."""
     with ad.RunStore.open(args.store) as store:
@@ -48,9 +54,8 @@ def champions():
 if args.sc_weights:
     from acoustic_duet.diagnosis import sc_weight_sweep
 
-    print("| run | condition | champion's best rotation % | best anticlockwise % on the grid | best clockwise % on the grid |"
-          " best % in both at once |")
-    print("|---|---|---|---|---|---|")
+    print_header("run", "condition", "champion's best rotation %", "best anticlockwise % on the grid",
+                 "best clockwise % on the grid", "best % in both at once")
     for info, champ in champions():
         t = sc_weight_sweep(champ.genotype, champ.run.config)
         a, c = t["anticlockwise success %"], t["clockwise success %"]
@@ -62,9 +67,9 @@ if args.sc_weights:
 if args.door_work:
     from acoustic_duet.diagnosis import door_work
 
-    print("| run | condition | rotation | success % | failed trials with the door moved % "
-          "| largest opening in failed trials (deg) | median lever while the door turned (cm) | driving forwards then % |")
-    print("|---|---|---|---|---|---|---|---|")
+    print_header("run", "condition", "rotation", "success %", "failed trials with the door moved %",
+                 "largest opening in failed trials (deg)", "median lever while the door turned (cm)",
+                 "driving forwards then %")
     for info, champ in champions():
         for row in door_work(champ.genotype, champ.run.config).itertuples(index=False):
             print(f"| {info.run} | {info.condition} | {row[0]} | {row[2]:.0f} | {row[3]:.0f} | {row[4]:.1f} | {row[5]:.1f} "
@@ -74,9 +79,9 @@ if args.door_work:
 if args.two_way_search:
     from acoustic_duet.diagnosis import two_way_search
 
-    print("| run | condition | champion: anticlockwise % / clockwise % (first iteration's best) "
-          "| best weaker-rotation success % in any iteration | last iteration's best: anticlockwise % / clockwise % |")
-    print("|---|---|---|---|---|")
+    print_header("run", "condition", "champion: anticlockwise % / clockwise % (first iteration's best)",
+                 "best weaker-rotation success % in any iteration",
+                 "last iteration's best: anticlockwise % / clockwise %")
     for info, champ in champions():
         history, _ = two_way_search(champ.genotype, champ.run.config, iterations=args.two_way_search)
         weaker = history[["anticlockwise success %", "clockwise success %"]].min(axis=1)
@@ -98,9 +103,8 @@ if args.categorisation:
     from acoustic_duet.post import Intervention
     from acoustic_duet.protocol import protocol_measures
 
-    print("| run | I(rotation; Sc) start of phase 2 | I(rotation; heard) phase 2 | I(rotation; Sc) phase 2 "
-          "| I(rotation; Sc) phase 2, deafened |")
-    print("|---|---|---|---|---|")
+    print_header("run", "I(rotation; Sc) start of phase 2", "I(rotation; heard) phase 2", "I(rotation; Sc) phase 2",
+                 "I(rotation; Sc) phase 2, deafened")
     with ad.RunStore.open(args.store) as store:
         for info in store.runs():
             champ = select_genotype(store, info.run, "best")
@@ -114,17 +118,16 @@ if args.sound_loop is not None:
     from acoustic_duet.diagnosis import phase_one_sound
     from acoustic_duet.post import Intervention
 
-    print("| intervention | Sc = 1 in phase 1 (trials 2-4) | speaker on | crashes (trials 2-4) | success |")
-    print("|---|---|---|---|---|")
+    print_header("intervention", "Sc = 1 in phase 1 (trials 2-4)", "speaker on", "crashes (trials 2-4)", "success")
     for iv in (None, Intervention(deafen="both"), Intervention(mute="both")):
         r = phase_one_sound(args.store, args.sound_loop, intervention=iv)
         print(f"| {iv.label if iv else 'none'} | {r['sc_1']:.0%} | {r['speaker_on']:.0%} | {r['crash_after_first']:.0%} | {r['success']:.0%} |")
     raise SystemExit
 
 store = ad.RunStore.open(args.store)
-print("| run | stored best F | at generation | re-evaluated mean F | sd | pushes | children better by > 0.1 "
-      "| within 0.1 | worse by > 0.1 | children > 10% in the other rotation | best child there |")
-print("|---|---|---|---|---|---|---|---|---|---|---|")
+print_header("run", "stored best F", "at generation", "re-evaluated mean F", "sd", "pushes",
+             "children better by > 0.1", "within 0.1", "worse by > 0.1", "children > 10% in the other rotation",
+             "best child there")
 for info in store.runs():
     champ = select_genotype(store, info.run, "best")
     f = fitness_spread(champ.genotype, champ.run.config)
