@@ -159,6 +159,65 @@ fn counted_to_the_trial_end_a_wrong_sc_scores_nothing_and_a_right_one_everything
     }
 }
 
+/// The reference controller, reporting the wrong Sc up to cycle `switch` of each trial and the
+/// right one after it (or the right one first, with `right_first`).
+#[derive(Clone)]
+struct SwitchedSc {
+    inner: ScriptedController,
+    switch: u32,
+    right_first: bool,
+    cycle: u32,
+}
+
+impl Controller for SwitchedSc {
+    fn reset(&mut self) {
+        self.inner.reset();
+        self.cycle = 0;
+    }
+    fn trial_begins(&mut self) {
+        self.inner.trial_begins();
+        self.cycle = 0;
+    }
+    fn act(&mut self, r: &Readings) -> Action {
+        let a = self.inner.act(r);
+        self.cycle += 1;
+        let right = (self.cycle > self.switch) != self.right_first;
+        Action { sc: a.sc == right, ..a }
+    }
+}
+
+#[test]
+fn unbroken_counts_only_a_correct_sc_that_starts_at_the_phase_switch() {
+    let scored = |span: &str, switch: u32, right_first: bool, env: Environment| {
+        let mut config = Config::default();
+        config.fitness.categorisation_span = span.into();
+        let robot = SwitchedSc {
+            inner: ScriptedController::new(ScriptedParams::default()),
+            switch,
+            right_first,
+            cycle: 0,
+        };
+        evaluate_group(&config, &mut [robot.clone(), robot], StreamKey::new(5, 0, 0, 0), &[env], None)
+            .trials[0]
+    };
+    for env in Environment::ALL {
+        let right = scored("unbroken", 0, false, env);
+        assert_eq!(right.outcome, Outcome::Success, "{}", env.name());
+        assert!(right.score.robots.iter().all(|r| r.c == 1.0), "{:?}", right.score);
+        let t_c = right.cycles - right.phase_two_cycles;
+        // wrong for the first five cycles of phase 2, then right to the end
+        let late = scored("unbroken", t_c + 5, false, env);
+        assert!(late.score.robots.iter().all(|r| r.c == 0.0), "{:?}", late.score);
+        let counted = scored("to_cycle_900", t_c + 5, false, env);
+        assert!(counted.score.robots.iter().all(|r| r.c > 0.9), "{:?}", counted.score);
+        // right for ten cycles of phase 2, then wrong: those ten out of the 900 - t_c
+        let early = scored("unbroken", t_c + 10, true, env);
+        for r in early.score.robots {
+            assert!(r.c > 0.0 && r.c <= 11.0 / (900 - t_c) as f64, "{:?}", early.score);
+        }
+    }
+}
+
 #[test]
 fn one_rotation_groups_succeed_only_in_their_rotation_and_each_stone_scores_its_own_fitness() {
     use duet_core::controller::{ScSignal, Strategy};

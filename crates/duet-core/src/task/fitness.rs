@@ -110,6 +110,9 @@ pub struct TrialScorer {
     beyond_gmin: [f64; 2],
     phase_two_cycles: u32,
     sc_correct: [u32; 2],
+    /// Phase-2 cycles before each robot's Sc was first wrong, and whether it has been.
+    sc_unbroken: [u32; 2],
+    sc_broken: [bool; 2],
     /// Current and longest unbroken press of each robot on the arm the rotation needs.
     press_stay: [u32; 2],
     longest_press: [u32; 2],
@@ -136,6 +139,8 @@ impl TrialScorer {
             beyond_gmin: [0.0; 2],
             phase_two_cycles: 0,
             sc_correct: [0; 2],
+            sc_unbroken: [0; 2],
+            sc_broken: [false; 2],
             press_stay: [0; 2],
             longest_press: [0; 2],
         };
@@ -255,7 +260,10 @@ impl TrialScorer {
                     self.count_presses(w);
                 }
                 for i in 0..2 {
-                    self.sc_correct[i] += (sc[i] == correct) as u32;
+                    let right = sc[i] == correct;
+                    self.sc_correct[i] += right as u32;
+                    self.sc_broken[i] |= !right;
+                    self.sc_unbroken[i] += !self.sc_broken[i] as u32;
                     if self.may_approach(w, i) {
                         let d = self.approach_distance(w, i);
                         if d < self.phase_two_dmin[i] {
@@ -319,20 +327,24 @@ impl TrialScorer {
             } else {
                 self.partial_phase_two(i)
             };
-            let (span, rest) = match self.p.categorisation_span {
-                // after a success the remaining cycles count as correct, after a failure as wrong
-                CategorisationSpan::ToCycle900 => (
-                    self.p.max_cycles.saturating_sub(start),
-                    if outcome == Outcome::Success {
-                        self.p.max_cycles.saturating_sub(t.cycle)
-                    } else {
-                        0
-                    },
+            // after a success the remaining cycles count as correct, after a failure as wrong
+            let to_900 = self.p.max_cycles.saturating_sub(start);
+            let after_success = if outcome == Outcome::Success {
+                self.p.max_cycles.saturating_sub(t.cycle)
+            } else {
+                0
+            };
+            let (span, correct) = match self.p.categorisation_span {
+                CategorisationSpan::ToCycle900 => (to_900, self.sc_correct[i] + after_success),
+                CategorisationSpan::ToTrialEnd => (t.cycle.saturating_sub(start), self.sc_correct[i]),
+                // a stretch of correct Sc counts only if it starts at t_c: a late switch earns nothing
+                CategorisationSpan::Unbroken => (
+                    to_900,
+                    self.sc_unbroken[i] + if self.sc_broken[i] { 0 } else { after_success },
                 ),
-                CategorisationSpan::ToTrialEnd => (t.cycle.saturating_sub(start), 0),
             };
             if span > 0 {
-                r.c = (self.sc_correct[i] + rest) as f64 / span as f64;
+                r.c = correct as f64 / span as f64;
             }
         }
         let [wa, wb, wc] = self.p.weights;
