@@ -33,6 +33,8 @@ parser.add_argument("--door-work", action="store_true",
                     help="Instead: per rotation, how far each champion opens the door when it fails, and from what lever.")
 parser.add_argument("--two-way-search", type=int, metavar="ITERATIONS",
                     help="Instead: CMA-ES from each champion's MM aimed at its weaker rotation, ITERATIONS iterations.")
+parser.add_argument("--sc-timing", action="store_true",
+                    help="Instead: when each champion's Sc is right, in windows around the phase switch.")
 parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
@@ -74,6 +76,16 @@ if args.door_work:
         for row in door_work(champ.genotype, champ.run.config).itertuples(index=False):
             print(f"| {info.run} | {info.condition} | {row[0]} | {row[2]:.0f} | {row[3]:.0f} | {row[4]:.1f} | {row[5]:.1f} "
                   f"| {row[6]:.0f} |", flush=True)
+    raise SystemExit
+
+if args.sc_timing:
+    from acoustic_duet.diagnosis import SC_WINDOWS, sc_timing
+
+    print_header("run", "condition", "environment", *(label for label, _, _ in SC_WINDOWS))
+    for info, champ in champions():
+        for row in sc_timing(champ.genotype, champ.run.config).itertuples(index=False):
+            print(f"| {info.run} | {info.condition} | {row[0]} | " + " | ".join(f"{v:.2f}" for v in row[1:]) + " |",
+                  flush=True)
     raise SystemExit
 
 if args.two_way_search:

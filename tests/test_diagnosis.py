@@ -123,3 +123,19 @@ def test_the_zone_and_the_door_look_alike_only_with_the_lights_at_the_end_walls(
     assert zone_door_twins("paper") < 0.05
     assert zone_door_twins("physical") > 0.5
     assert zone_door_twins({"arena": {"side_light_y": 40.0}}) > 0.5
+
+
+def test_sc_timing_tells_a_late_switch_from_a_categorisation_ready_at_the_door():
+    from acoustic_duet.diagnosis import SC_WINDOWS, sc_timing
+
+    screens = CHAMPIONS.parent / "screens"
+    # g1 of lights-inside-sc-trial-end reaches the door with the wrong Sc in E10 and E01 and
+    # turns it some ten seconds later; the oracle's Sc is right throughout
+    late = ad.load_run(CHAMPIONS.parent / "lights-inside-sc-trial-end" / "champions", 0)
+    t = sc_timing(late.best_genotype(), late.config, sequences=2).set_index("environment")
+    assert list(t.columns) == [label for label, _, _ in SC_WINDOWS]
+    for env in ("E10", "E01"):
+        assert t.loc[env, "first 2 s of phase 2"] < 0.05 < 0.9 < t.loc[env, "after 10 s of phase 2"]
+    oracle = ad.load_run(screens / "oracle-lights-inside-whole-trial" / "champions", 0)
+    t = sc_timing(oracle.best_genotype(), oracle.config, sequences=2)
+    assert (t.drop(columns="environment").fillna(1.0).to_numpy() == 1.0).all()

@@ -196,6 +196,45 @@ def door_work(genotype: Any, config: Any = None, sequences: int = 6, seed: int =
     return pd.DataFrame(out)
 
 
+#: The windows of :func:`sc_timing`, in cycles relative to the phase switch t_c.
+SC_WINDOWS = (("last 5 s of phase 1", -50, 0), ("first 2 s of phase 2", 0, 20),
+              ("2-10 s of phase 2", 20, 100), ("after 10 s of phase 2", 100, None))
+
+
+def sc_timing(genotype: Any, config: Any = None, sequences: int = 8, seed: int = 0):
+    """When Sc is right: over ``sequences`` post-evaluation sequences (E10, E01, E00, E11,
+    trace keys 0..sequences-1), per environment, the share of robot-cycles with Sc correct in
+    each window of :data:`SC_WINDOWS` around the phase switch, over the trials that reached
+    phase 2. A categorisation made through the sound is right from the switch on; a timer that
+    turns Sc once the door has not opened is right only late. One row per environment (NaN
+    where no trial lasted into a window)."""
+    import pandas as pd
+
+    from .post import trace_sequence
+
+    g = as_genotypes(genotype, "genotype")[0]
+    config = Config.coerce(config)
+    hits: dict[tuple[str, str], list[float]] = {}
+    for index in range(sequences):
+        frame, _, _ = trace_sequence(g, config, seed=seed, index=index)
+        for (_, env), trial in frame.groupby(["trial", "environment"], sort=False):
+            phase_two = np.flatnonzero(trial["phase"].to_numpy() == 2)
+            if len(phase_two) == 0:
+                continue
+            right = float(env in ANTICLOCKWISE)
+            correct = ((trial["r0_sc"].to_numpy() == right).astype(float)
+                       + (trial["r1_sc"].to_numpy() == right)) / 2
+            t_c = phase_two[0]
+            for label, lo, hi in SC_WINDOWS:
+                part = correct[max(t_c + lo, 0):None if hi is None else t_c + hi]
+                if len(part):
+                    hits.setdefault((env, label), []).extend(part)
+    rows = [{"environment": env, **{label: float(np.mean(hits[(env, label)])) if (env, label) in hits else np.nan
+                                    for label, _, _ in SC_WINDOWS}}
+            for env in ("E10", "E01", "E00", "E11")]
+    return pd.DataFrame(rows)
+
+
 def two_way_search(genotype: Any, config: Any = None, iterations: int = 150, sigma: float = 0.1,
                    population: int = 24, keys: int = 3, seed: int = 1, threads: int = 0):
     """Whether a two-way MM lies near a champion: CMA-ES (pycma) over MM's 18 genes, started
