@@ -132,10 +132,10 @@ def test_sc_timing_tells_a_late_switch_from_a_categorisation_ready_at_the_door()
     # g1 of lights-inside-sc-trial-end reaches the door with the wrong Sc in E10 and E01 and
     # turns it some ten seconds later; the oracle's Sc is right throughout
     late = ad.load_run(CHAMPIONS.parent / "lights-inside-sc-trial-end" / "champions", 0)
-    t = sc_timing(late.best_genotype(), late.config, sequences=2).set_index("environment")
+    t = sc_timing(late.best_genotype(), late.config).set_index("environment")
     assert list(t.columns) == [label for label, _, _ in SC_WINDOWS]
     for env in ("E10", "E01"):
         assert t.loc[env, "first 2 s of phase 2"] < 0.05 < 0.9 < t.loc[env, "after 10 s of phase 2"]
     oracle = ad.load_run(screens / "oracle-lights-inside-whole-trial" / "champions", 0)
-    t = sc_timing(oracle.best_genotype(), oracle.config, sequences=2)
+    t = sc_timing(oracle.best_genotype(), oracle.config)
     assert (t.drop(columns="environment").fillna(1.0).to_numpy() == 1.0).all()

@@ -5,6 +5,7 @@ of their own that evolution never used.
 
 from __future__ import annotations
 
+from itertools import permutations
 from typing import Any
 
 import numpy as np
@@ -201,9 +202,9 @@ SC_WINDOWS = (("last 5 s of phase 1", -50, 0), ("first 2 s of phase 2", 0, 20),
               ("2-10 s of phase 2", 20, 100), ("after 10 s of phase 2", 100, None))
 
 
-def sc_timing(genotype: Any, config: Any = None, sequences: int = 8, seed: int = 0):
-    """When Sc is right: over ``sequences`` post-evaluation sequences (E10, E01, E00, E11,
-    trace keys 0..sequences-1), per environment, the share of robot-cycles with Sc correct in
+def sc_timing(genotype: Any, config: Any = None, per_order: int = 1, seed: int = 0):
+    """When Sc is right: over ``per_order`` sequences of each of the 24 orders of the four
+    environments (trace keys 0, 1, ... in turn), per environment, the share of robot-cycles with Sc correct in
     each window of :data:`SC_WINDOWS` around the phase switch, over the trials that reached
     phase 2. A categorisation made through the sound is right from the switch on; a timer that
     turns Sc once the door has not opened is right only late. One row per environment (NaN
@@ -215,8 +216,9 @@ def sc_timing(genotype: Any, config: Any = None, sequences: int = 8, seed: int =
     g = as_genotypes(genotype, "genotype")[0]
     config = Config.coerce(config)
     hits: dict[tuple[str, str], list[float]] = {}
-    for index in range(sequences):
-        frame, _, _ = trace_sequence(g, config, seed=seed, index=index)
+    orders = [order for order in permutations(("E10", "E01", "E00", "E11")) for _ in range(per_order)]
+    for index, order in enumerate(orders):
+        frame, _, _ = trace_sequence(g, config, seed=seed, order=order, index=index)
         for (_, env), trial in frame.groupby(["trial", "environment"], sort=False):
             phase_two = np.flatnonzero(trial["phase"].to_numpy() == 2)
             if len(phase_two) == 0:
