@@ -12,7 +12,7 @@ import numpy as np
 
 from .config import Config
 from .evaluation import as_genotypes, evaluate
-from .simulation import ANTICLOCKWISE
+from .simulation import ANTICLOCKWISE, ENVIRONMENTS
 
 #: Copies of a genotype evaluated per generation key: each copy is its own genotype index.
 _COPIES = 8
@@ -216,7 +216,7 @@ def sc_timing(genotype: Any, config: Any = None, per_order: int = 1, seed: int =
     g = as_genotypes(genotype, "genotype")[0]
     config = Config.coerce(config)
     hits: dict[tuple[str, str], list[float]] = {}
-    orders = [order for order in permutations(("E10", "E01", "E00", "E11")) for _ in range(per_order)]
+    orders = [order for order in permutations(ENVIRONMENTS) for _ in range(per_order)]
     for index, order in enumerate(orders):
         frame, _, _ = trace_sequence(g, config, seed=seed, order=order, index=index)
         for (_, env), trial in frame.groupby(["trial", "environment"], sort=False):
@@ -233,7 +233,7 @@ def sc_timing(genotype: Any, config: Any = None, per_order: int = 1, seed: int =
                     hits.setdefault((env, label), []).extend(part)
     rows = [{"environment": env, **{label: float(np.mean(hits[(env, label)])) if (env, label) in hits else np.nan
                                     for label, _, _ in SC_WINDOWS}}
-            for env in ("E10", "E01", "E00", "E11")]
+            for env in ENVIRONMENTS]
     return pd.DataFrame(rows)
 
 

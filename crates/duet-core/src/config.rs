@@ -180,7 +180,7 @@ config_section! {
         phase2_shaping: String = "push_point".to_string(), "", "chosen",
             "Partial phase-2 credit when a robot does not reach its goal: push_point, door, goal_distance or press_credit (docs/model.md).";
         categorisation_span: String = "to_cycle_900".to_string(), "", "chosen",
-            "Cycles c_i is a fraction of: to_cycle_900 (t_c to cycle 900; after a success the rest count as right, after a crash or trial-and-error as wrong) to_trial_end (only the phase-2 cycles the trial lasted), or unbroken (as to_cycle_900, counting only the cycles before Sc was first wrong) (docs/model.md).";
+            "Cycles c_i is a fraction of: to_cycle_900 (t_c to cycle 900; after a success the rest count as right, after a crash or trial-and-error as wrong), to_trial_end (only the phase-2 cycles the trial lasted), or unbroken (as to_cycle_900, counting only the cycles before Sc was first wrong) (docs/model.md).";
         push_point_along: f64 = 12.0, "cm", "chosen", "push_point shaping: distance of the push point from the pivot along the closed bar.";
         push_point_off: f64 = 6.3, "cm", "chosen", "push_point shaping: distance of the push point from the bar's axis.";
         opening_target_deg: f64 = 60.0, "deg", "chosen", "push_point, door and press_credit shaping: the opening credit is full at this door angle, and beyond counts from it.";

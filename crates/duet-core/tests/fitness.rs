@@ -182,7 +182,10 @@ impl Controller for SwitchedSc {
         let a = self.inner.act(r);
         self.cycle += 1;
         let right = (self.cycle > self.switch) != self.right_first;
-        Action { sc: a.sc == right, ..a }
+        Action {
+            sc: a.sc == right,
+            ..a
+        }
     }
 }
 
@@ -197,23 +200,45 @@ fn unbroken_counts_only_a_correct_sc_that_starts_at_the_phase_switch() {
             right_first,
             cycle: 0,
         };
-        evaluate_group(&config, &mut [robot.clone(), robot], StreamKey::new(5, 0, 0, 0), &[env], None)
-            .trials[0]
+        evaluate_group(
+            &config,
+            &mut [robot.clone(), robot],
+            StreamKey::new(5, 0, 0, 0),
+            &[env],
+            None,
+        )
+        .trials[0]
     };
     for env in Environment::ALL {
         let right = scored("unbroken", 0, false, env);
         assert_eq!(right.outcome, Outcome::Success, "{}", env.name());
-        assert!(right.score.robots.iter().all(|r| r.c == 1.0), "{:?}", right.score);
+        assert!(
+            right.score.robots.iter().all(|r| r.c == 1.0),
+            "{:?}",
+            right.score
+        );
         let t_c = right.cycles - right.phase_two_cycles;
         // wrong for the first five cycles of phase 2, then right to the end
         let late = scored("unbroken", t_c + 5, false, env);
-        assert!(late.score.robots.iter().all(|r| r.c == 0.0), "{:?}", late.score);
+        assert!(
+            late.score.robots.iter().all(|r| r.c == 0.0),
+            "{:?}",
+            late.score
+        );
         let counted = scored("to_cycle_900", t_c + 5, false, env);
-        assert!(counted.score.robots.iter().all(|r| r.c > 0.9), "{:?}", counted.score);
+        assert!(
+            counted.score.robots.iter().all(|r| r.c > 0.9),
+            "{:?}",
+            counted.score
+        );
         // right for ten cycles of phase 2, then wrong: those ten out of the 900 - t_c
         let early = scored("unbroken", t_c + 10, true, env);
         for r in early.score.robots {
-            assert!(r.c > 0.0 && r.c <= 11.0 / (900 - t_c) as f64, "{:?}", early.score);
+            assert!(
+                r.c > 0.0 && r.c <= 11.0 / (900 - t_c) as f64,
+                "{:?}",
+                early.score
+            );
         }
     }
 }

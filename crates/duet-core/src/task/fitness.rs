@@ -110,9 +110,8 @@ pub struct TrialScorer {
     beyond_gmin: [f64; 2],
     phase_two_cycles: u32,
     sc_correct: [u32; 2],
-    /// Phase-2 cycles before each robot's Sc was first wrong, and whether it has been.
+    /// Phase-2 cycles before each robot's Sc was first wrong (all of them while it never was).
     sc_unbroken: [u32; 2],
-    sc_broken: [bool; 2],
     /// Current and longest unbroken press of each robot on the arm the rotation needs.
     press_stay: [u32; 2],
     longest_press: [u32; 2],
@@ -140,7 +139,6 @@ impl TrialScorer {
             phase_two_cycles: 0,
             sc_correct: [0; 2],
             sc_unbroken: [0; 2],
-            sc_broken: [false; 2],
             press_stay: [0; 2],
             longest_press: [0; 2],
         };
@@ -262,8 +260,8 @@ impl TrialScorer {
                 for i in 0..2 {
                     let right = sc[i] == correct;
                     self.sc_correct[i] += right as u32;
-                    self.sc_broken[i] |= !right;
-                    self.sc_unbroken[i] += !self.sc_broken[i] as u32;
+                    self.sc_unbroken[i] +=
+                        (right && self.sc_unbroken[i] + 1 == self.phase_two_cycles) as u32;
                     if self.may_approach(w, i) {
                         let d = self.approach_distance(w, i);
                         if d < self.phase_two_dmin[i] {
@@ -336,12 +334,17 @@ impl TrialScorer {
             };
             let (span, correct) = match self.p.categorisation_span {
                 CategorisationSpan::ToCycle900 => (to_900, self.sc_correct[i] + after_success),
-                CategorisationSpan::ToTrialEnd => (t.cycle.saturating_sub(start), self.sc_correct[i]),
+                CategorisationSpan::ToTrialEnd => {
+                    (t.cycle.saturating_sub(start), self.sc_correct[i])
+                }
                 // a stretch of correct Sc counts only if it starts at t_c: a late switch earns nothing
-                CategorisationSpan::Unbroken => (
-                    to_900,
-                    self.sc_unbroken[i] + if self.sc_broken[i] { 0 } else { after_success },
-                ),
+                CategorisationSpan::Unbroken => {
+                    let never_wrong = self.sc_unbroken[i] == self.phase_two_cycles;
+                    (
+                        to_900,
+                        self.sc_unbroken[i] + never_wrong as u32 * after_success,
+                    )
+                }
             };
             if span > 0 {
                 r.c = correct as f64 / span as f64;
