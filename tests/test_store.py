@@ -195,3 +195,22 @@ def test_the_champion_of_a_run_stopped_early_records_the_generations_it_had(duet
     duet("champions", out, "--out", tmp_path / "champ", check=True)
     with ad.RunStore.open(tmp_path / "champ") as store:
         assert store.run(0).generations == 3
+
+
+def test_an_incremental_runs_champion_comes_after_its_oracle_stage_and_verify_replays_both(duet, tmp_path):
+    out = tmp_path / "staged"
+    duet("evolve", "--generations", 6, "--seed", 4, "--out", out, *TINY,
+         "--set", "controller.oracle_generations=3", check=True)
+    run = ad.load_run(out)
+    g, index, fitness, genes = run.best_record()
+    assert g >= 3 and fitness == run.history.best[run.history.generation >= 3].max()
+    # the stage is part of what each generation was scored under: verify re-evaluates it
+    duet("verify", out, check=True)
+    oracle = run.config.with_updates({"controller": {"sc_source": "oracle"}})
+    staged = ad.evaluate(genes, config=run.config, seed=run.seed, generation=1).fitness.tolist()
+    assert staged == ad.evaluate(genes, config=oracle, seed=run.seed, generation=1).fitness.tolist()
+    assert ad.evaluate(genes, config=run.config, seed=run.seed, generation=g, indices=[index]).fitness[0] == fitness
+    with sqlite3.connect(out / "runs.sqlite") as db:
+        db.execute("DELETE FROM generations WHERE generation >= 3")
+    with RunStore.open(out) as store, pytest.raises(ad.StoreError, match="after its oracle stage"):
+        store.best_genotype(0)

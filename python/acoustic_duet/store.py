@@ -200,6 +200,13 @@ def _array(blob: bytes, shape: tuple[int, ...]) -> np.ndarray:
     return np.frombuffer(blob, dtype="<f8").reshape(shape).copy()
 
 
+def _oracle_generations(config: Config) -> int:
+    try:
+        return int(config["controller.oracle_generations"])
+    except KeyError:  # stored before the field existed
+        return 0
+
+
 @dataclass(frozen=True)
 class RunInfo:
     run: int
@@ -430,9 +437,14 @@ class RunStore:
         """(generation, index, fitness, genotype) of a generation's best, or, with no
         generation, of the best over the whole run."""
         if generation is None:
+            # a run evolved incrementally is judged only on the generations after its oracle stage
+            first = _oracle_generations(self.run(run).config)
             row = self._db.execute(
-                "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ?"
-                " ORDER BY best DESC, generation ASC LIMIT 1", (run,)).fetchone()
+                "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? AND generation >= ?"
+                " ORDER BY best DESC, generation ASC LIMIT 1", (run, first)).fetchone()
+            if row is None and first:
+                raise StoreError(f"run {run} has no stored generation after its oracle stage "
+                                 f"(controller.oracle_generations = {first})")
         else:
             row = self._db.execute(
                 "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? AND generation = ?",

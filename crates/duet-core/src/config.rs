@@ -168,6 +168,8 @@ config_section! {
         mm_gain_max: f64 = 13.0, "", "chosen", "See mm_gain_min.";
         sc_source: String = "network".to_string(), "", "chosen",
             "Where MM's Sc comes from: network (MC's neuron 6, the paper) or oracle (the right category of the trial's environment at every cycle, 1 in E10/E01 and 0 in E00/E11; MC still runs and drives the speaker), to study MM's part of the task alone; or oracle_phase2 (Sc = 0 through phase 1 and the right category from the first cycle of phase 2).";
+        oracle_generations: u32 = 0, "generations", "chosen",
+            "Incremental evolution: for the first N generations of a run MM's Sc comes from the oracle (the right category through the whole trial), from then on from sc_source; the run's champion is chosen among the later generations. 0 (the paper): never.";
     }
 }
 
@@ -351,6 +353,18 @@ impl Config {
             GaConfig::FIELDS,
         ]
         .concat()
+    }
+
+    /// The model generation `generation` of a run is evaluated under: during the first
+    /// `controller.oracle_generations` generations MM's Sc comes from the oracle.
+    pub fn for_generation(&self, generation: u64) -> std::borrow::Cow<'_, Config> {
+        if generation < u64::from(self.controller.oracle_generations) {
+            let mut staged = self.clone();
+            staged.controller.sc_source = "oracle".to_string();
+            std::borrow::Cow::Owned(staged)
+        } else {
+            std::borrow::Cow::Borrowed(self)
+        }
     }
 
     /// Parses a JSON document (missing fields take their defaults) and validates it.

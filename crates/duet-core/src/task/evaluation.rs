@@ -257,9 +257,10 @@ pub fn evaluate_genotype(
     index: u64,
     order: &[Environment],
 ) -> Evaluation {
-    let net = Network::from_genotype(genes, config);
+    let config = config.for_generation(generation);
+    let net = Network::from_genotype(genes, &config);
     evaluate_group(
-        config,
+        &config,
         &mut [net, net],
         StreamKey::new(seed, generation, index, 0),
         order,
@@ -343,10 +344,11 @@ pub fn evaluate_population(
     generation: u64,
     order: &[Environment],
 ) -> Vec<Evaluation> {
+    let config = config.for_generation(generation);
     population
         .par_iter()
         .enumerate()
-        .map(|(i, g)| evaluate_genotype(config, g, seed, generation, i as u64, order))
+        .map(|(i, g)| evaluate_genotype(&config, g, seed, generation, i as u64, order))
         .collect()
 }
 
@@ -412,5 +414,36 @@ pub(crate) mod tests {
             phase_two_cycles > 10_000,
             "the door was reached: {phase_two_cycles} phase-2 cycles"
         );
+    }
+
+    #[test]
+    fn the_generations_of_the_oracle_stage_are_evaluated_with_the_oracles_sc() {
+        let staged = Config {
+            controller: crate::config::ControllerConfig {
+                oracle_generations: 4,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let mut oracle = Config::default();
+        oracle.controller.sc_source = "oracle".to_string();
+        let network = Config::default();
+        let population = evolved(8);
+        let fitness = |config: &Config, generation: u64| -> Vec<u64> {
+            let order = generation_order(config, 9, generation);
+            evaluate_population(config, &population, 9, generation, &order)
+                .iter()
+                .map(|e| e.fitness.to_bits())
+                .collect()
+        };
+        assert_eq!(fitness(&staged, 3), fitness(&oracle, 3));
+        assert_eq!(fitness(&staged, 4), fitness(&network, 4));
+        assert_ne!(fitness(&staged, 3), fitness(&network, 3));
+        let genes = &population[2];
+        let one = |config: &Config| {
+            let order = generation_order(config, 9, 3);
+            evaluate_genotype(config, genes, 9, 3, 2, &order)
+        };
+        assert_eq!(one(&staged), one(&oracle));
     }
 }
