@@ -7,6 +7,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py runs/oracle-paper --sc-weights
     python experiments/diagnose.py runs/oracle-phase2 --door-work
     python experiments/diagnose.py runs/oracle-phase2 --two-way-search 150   (needs pycma: pip install cma)
+    python experiments/diagnose.py runs/lights-inside-incremental --with-oracle 999 1500 2000 --runs 0 1
 """
 
 import argparse
@@ -35,6 +36,8 @@ parser.add_argument("--two-way-search", type=int, metavar="ITERATIONS",
                     help="Instead: CMA-ES from each champion's MM aimed at its weaker rotation, ITERATIONS iterations.")
 parser.add_argument("--sc-timing", action="store_true",
                     help="Instead: when each champion's Sc is right, in windows around the phase switch.")
+parser.add_argument("--with-oracle", type=int, nargs="+", metavar="GENERATION",
+                    help="Instead: each run's best of these generations, success with its own Sc and with the oracle's.")
 parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
@@ -85,6 +88,22 @@ if args.sc_timing:
     for info, champ in champions():
         for row in sc_timing(champ.genotype, champ.run.config).itertuples(index=False):
             print(f"| {info.run} | {info.condition} | {row[0]} | " + " | ".join(f"{v:.2f}" for v in row[1:]) + " |",
+                  flush=True)
+    raise SystemExit
+
+if args.with_oracle:
+    from acoustic_duet.diagnosis import with_and_without_oracle
+
+    print_header("run", "condition", "generation", "F", "own Sc: E10 / E01 / E00 / E11 %",
+                 "oracle's Sc: E10 / E01 / E00 / E11 %")
+    with ad.RunStore.open(args.store) as store:
+        infos = [i for i in store.runs() if not args.runs or i.run in args.runs]
+    for info in infos:
+        t = with_and_without_oracle(args.store, info.run, args.with_oracle)
+        for _, row in t.iterrows():
+            own = " / ".join(f"{row[f'own {e}']:.0f}" for e in ad.ENVIRONMENTS)
+            given = " / ".join(f"{row[f'oracle {e}']:.0f}" for e in ad.ENVIRONMENTS)
+            print(f"| {info.run} | {info.condition} | {row['generation']:.0f} | {row['F']:.3f} | {own} | {given} |",
                   flush=True)
     raise SystemExit
 

@@ -139,3 +139,16 @@ def test_sc_timing_tells_a_late_switch_from_a_categorisation_ready_at_the_door()
     oracle = ad.load_run(screens / "oracle-lights-inside-whole-trial" / "champions", 0)
     t = sc_timing(oracle.best_genotype(), oracle.config)
     assert (t.drop(columns="environment").fillna(1.0).to_numpy() == 1.0).all()
+
+
+def test_with_and_without_oracle_tells_a_constant_sc_from_a_missing_push():
+    from acoustic_duet.diagnosis import with_and_without_oracle
+
+    # g6 of lights-inside-sc-unbroken holds Sc = 1 and pushes clockwise with it: the oracle's
+    # Sc = 0 in E00 and E11 takes that push away, and gives it no anticlockwise one in exchange
+    store = CHAMPIONS.parent / "lights-inside-sc-unbroken" / "champions"
+    generation = ad.RunStore.open(store).best_genotype(5)[0]
+    row = with_and_without_oracle(store, 5, [generation], repetitions=1).iloc[0]
+    assert row["generation"] == generation and row["F"] > 2
+    assert row["own E00"] > 90 and row["own E11"] > 90 and row["oracle E00"] < 10
+    assert row["own E10"] < 5 and row["oracle E10"] < 5

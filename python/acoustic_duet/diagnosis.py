@@ -308,3 +308,28 @@ def zone_door_twins(config: Any = None) -> float:
             for tilt in (-0.6, -0.3, 0.0, 0.3, 0.6):
                 worst = max(worst, float(np.abs(readings(1, x, gap, tilt) - readings(2, x, gap, tilt)).max()))
     return worst
+
+
+def with_and_without_oracle(directory: Any, run: int, generations, repetitions: int = 2, seed: int = 1):
+    """What MM can do and what MC lets it do, along a run: for each generation's best genotype,
+    its stored fitness and its success per environment in a post-evaluation (24 orders x
+    ``repetitions``) with Sc from its own MC and with Sc from the oracle. Where the oracle's
+    column opens both rotations and the own only one, MC is what fails; where the oracle's
+    opens one, MM has lost the other push."""
+    import pandas as pd
+
+    from .post import post_evaluate, summarise
+    from .store import RunStore
+
+    rows = []
+    with RunStore.open(directory) as store:
+        config = store.run(run).config
+        oracle = config.with_updates({"controller": {"sc_source": "oracle"}})
+        for generation in generations:
+            g, _, fitness, genes = store.best_genotype(run, generation)
+            row: dict[str, Any] = {"generation": g, "F": fitness}
+            for source, c in (("own", config), ("oracle", oracle)):
+                success = summarise(post_evaluate(genes, c, seed=seed, repetitions=repetitions))["success %"]
+                row.update({f"{source} {env}": float(success[env]) for env in ENVIRONMENTS})
+            rows.append(row)
+    return pd.DataFrame(rows)

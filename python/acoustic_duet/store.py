@@ -202,8 +202,8 @@ def _array(blob: bytes, shape: tuple[int, ...]) -> np.ndarray:
 
 def _oracle_generations(config: Config) -> int:
     try:
-        return int(config["controller.oracle_generations"])
-    except KeyError:  # stored before the field existed
+        return int(config["controller.oracle_generations"]) + int(config["controller.oracle_handover"])
+    except KeyError:  # stored before the fields existed
         return 0
 
 
@@ -444,7 +444,7 @@ class RunStore:
                 " ORDER BY best DESC, generation ASC LIMIT 1", (run, first)).fetchone()
             if row is None and first:
                 raise StoreError(f"run {run} has no stored generation after its oracle stage "
-                                 f"(controller.oracle_generations = {first})")
+                                 f"(generation {first}: controller.oracle_generations + oracle_handover)")
         else:
             row = self._db.execute(
                 "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? AND generation = ?",

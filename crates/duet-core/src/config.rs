@@ -169,7 +169,35 @@ config_section! {
         sc_source: String = "network".to_string(), "", "chosen",
             "Where MM's Sc comes from: network (MC's neuron 6, the paper) or oracle (the right category of the trial's environment at every cycle, 1 in E10/E01 and 0 in E00/E11; MC still runs and drives the speaker), to study MM's part of the task alone; or oracle_phase2 (Sc = 0 through phase 1 and the right category from the first cycle of phase 2).";
         oracle_generations: u32 = 0, "generations", "chosen",
-            "Incremental evolution: for the first N generations of a run MM's Sc comes from the oracle (the right category through the whole trial), from then on from sc_source; the run's champion is chosen among the later generations. 0 (the paper): never.";
+            "Incremental evolution: for the first N generations of a run MM's Sc comes from the oracle (the right category through the whole trial), then from sc_source, after oracle_handover; the run's champion is chosen among the generations with no oracle trial. 0 (the paper): never.";
+        oracle_handover: u32 = 0, "generations", "chosen",
+            "After the oracle_generations, the oracle hands over to sc_source over this many generations: the first ceil(n (1 - k / oracle_handover)) of an evaluation's n trials still take the oracle's Sc in the k-th of them. 0: at once.";
+    }
+}
+
+impl ControllerConfig {
+    /// How many of the first trials of an evaluation in `generation` of a run take the
+    /// oracle's Sc (`oracle_generations`, `oracle_handover`); post-evaluations, keyed apart
+    /// from any generation of a run, take none.
+    pub fn oracle_trials(&self, generation: u64, trials: usize) -> usize {
+        let (stage, handover) = (
+            u64::from(self.oracle_generations),
+            u64::from(self.oracle_handover),
+        );
+        if generation < stage {
+            return trials;
+        }
+        let k = generation - stage;
+        if k >= handover {
+            return 0;
+        }
+        let n = trials as u64;
+        (n * (handover - k)).div_ceil(handover) as usize
+    }
+
+    /// The first generation of a run with no oracle trial.
+    pub fn first_generation_without_oracle(&self) -> u64 {
+        u64::from(self.oracle_generations) + u64::from(self.oracle_handover)
     }
 }
 
@@ -353,18 +381,6 @@ impl Config {
             GaConfig::FIELDS,
         ]
         .concat()
-    }
-
-    /// The model generation `generation` of a run is evaluated under: during the first
-    /// `controller.oracle_generations` generations MM's Sc comes from the oracle.
-    pub fn for_generation(&self, generation: u64) -> std::borrow::Cow<'_, Config> {
-        if generation < u64::from(self.controller.oracle_generations) {
-            let mut staged = self.clone();
-            staged.controller.sc_source = "oracle".to_string();
-            std::borrow::Cow::Owned(staged)
-        } else {
-            std::borrow::Cow::Borrowed(self)
-        }
     }
 
     /// Parses a JSON document (missing fields take their defaults) and validates it.

@@ -173,7 +173,11 @@ fn evaluate_on<C: Controller, I: Isa>(
     mut trace: Option<&mut Trace>,
 ) -> Evaluation {
     let params = FitnessParams::new(config);
-    let sc_source = ScSource::parse(&config.controller.sc_source).expect("validated config");
+    let network_source = ScSource::parse(&config.controller.sc_source).expect("validated config");
+    // incremental evolution: the first trials of an evaluation in the oracle stage of a run
+    let oracle_trials = config
+        .controller
+        .oracle_trials(key.generation, order.len());
     let mut trials = Vec::with_capacity(order.len());
     let Some((&first, _)) = order.split_first() else {
         return Evaluation {
@@ -198,6 +202,11 @@ fn evaluate_on<C: Controller, I: Isa>(
         let mute = sides.map(|s| intervention.mute[s]);
         // an intervention's clamp overrides the oracle's category (MODEL 4.6)
         let category = env.rotation() == Rotation::Anticlockwise;
+        let sc_source = if k < oracle_trials {
+            ScSource::Oracle
+        } else {
+            network_source
+        };
         let clamp_in = |phase: Phase| match (intervention.clamp_sc, sc_source) {
             (Some(clamp), _) => Some(clamp),
             (None, ScSource::Oracle) => Some(category),
@@ -257,10 +266,9 @@ pub fn evaluate_genotype(
     index: u64,
     order: &[Environment],
 ) -> Evaluation {
-    let config = config.for_generation(generation);
-    let net = Network::from_genotype(genes, &config);
+    let net = Network::from_genotype(genes, config);
     evaluate_group(
-        &config,
+        config,
         &mut [net, net],
         StreamKey::new(seed, generation, index, 0),
         order,
@@ -344,11 +352,10 @@ pub fn evaluate_population(
     generation: u64,
     order: &[Environment],
 ) -> Vec<Evaluation> {
-    let config = config.for_generation(generation);
     population
         .par_iter()
         .enumerate()
-        .map(|(i, g)| evaluate_genotype(&config, g, seed, generation, i as u64, order))
+        .map(|(i, g)| evaluate_genotype(config, g, seed, generation, i as u64, order))
         .collect()
 }
 
@@ -418,32 +425,36 @@ pub(crate) mod tests {
 
     #[test]
     fn the_generations_of_the_oracle_stage_are_evaluated_with_the_oracles_sc() {
-        let staged = Config {
-            controller: crate::config::ControllerConfig {
-                oracle_generations: 4,
-                ..Default::default()
-            },
-            ..Default::default()
-        };
+        let mut staged = Config::default();
+        (staged.controller.oracle_generations, staged.controller.oracle_handover) = (4, 3);
         let mut oracle = Config::default();
         oracle.controller.sc_source = "oracle".to_string();
         let network = Config::default();
         let population = evolved(8);
-        let fitness = |config: &Config, generation: u64| -> Vec<u64> {
-            let order = generation_order(config, 9, generation);
+        let evaluations = |config: &Config, generation: u64| {
+            let order = generation_order(&staged, 9, generation);
             evaluate_population(config, &population, 9, generation, &order)
-                .iter()
-                .map(|e| e.fitness.to_bits())
-                .collect()
         };
-        assert_eq!(fitness(&staged, 3), fitness(&oracle, 3));
-        assert_eq!(fitness(&staged, 4), fitness(&network, 4));
-        assert_ne!(fitness(&staged, 3), fitness(&network, 3));
-        let genes = &population[2];
-        let one = |config: &Config| {
-            let order = generation_order(config, 9, 3);
-            evaluate_genotype(config, genes, 9, 3, 2, &order)
-        };
-        assert_eq!(one(&staged), one(&oracle));
+        assert_eq!(evaluations(&staged, 3), evaluations(&oracle, 3));
+        assert_ne!(evaluations(&staged, 3), evaluations(&network, 3));
+        assert_eq!(evaluations(&staged, 7), evaluations(&network, 7));
+        // in the handover the first trials are the oracle's, the rest the network's, each
+        // trial keyed as in the pure runs, so its record matches the one of the same source
+        let handover = evaluations(&staged, 6); // ceil(8 / 3) = 3 oracle trials
+        let (o, n) = (evaluations(&oracle, 6), evaluations(&network, 6));
+        let first_differs = (0..8).find(|&g| o[g].trials[0] != n[g].trials[0]).unwrap();
+        assert_eq!(handover[first_differs].trials[0], o[first_differs].trials[0]);
+        assert_ne!(handover[first_differs].trials[0], n[first_differs].trials[0]);
+    }
+
+    #[test]
+    fn the_oracle_hands_over_trial_by_trial() {
+        let mut c = Config::default().controller;
+        assert_eq!(c.oracle_trials(0, 8), 0);
+        (c.oracle_generations, c.oracle_handover) = (10, 4);
+        let shares: Vec<usize> = (8..16).map(|g| c.oracle_trials(g, 8)).collect();
+        assert_eq!(shares, [8, 8, 8, 6, 4, 2, 0, 0]);
+        assert_eq!(c.first_generation_without_oracle(), 14);
+        assert_eq!(c.oracle_trials(POST_EVALUATION_GENERATION, 8), 0);
     }
 }
