@@ -200,12 +200,14 @@ def test_the_champion_of_a_run_stopped_early_records_the_generations_it_had(duet
 def test_an_incremental_runs_champion_comes_after_its_oracle_stage_and_verify_replays_both(duet, tmp_path):
     out = tmp_path / "staged"
     duet("evolve", "--generations", 6, "--seed", 4, "--out", out, *TINY,
-         "--set", "controller.oracle_generations=3", check=True)
+         "--set", "controller.oracle_generations=2", "--set", "controller.oracle_handover=1", check=True)
     run = ad.load_run(out)
     g, index, fitness, genes = run.best_record()
     assert g >= 3 and fitness == run.history.best[run.history.generation >= 3].max()
     # the stage is part of what each generation was scored under: verify re-evaluates it
     duet("verify", out, check=True)
+    from acoustic_duet.report import _oracle_until, run_refs
+    assert _oracle_until(run_refs([str(out)])) == 3
     oracle = run.config.with_updates({"controller": {"sc_source": "oracle"}})
     staged = ad.evaluate(genes, config=run.config, seed=run.seed, generation=1).fitness.tolist()
     assert staged == ad.evaluate(genes, config=oracle, seed=run.seed, generation=1).fitness.tolist()

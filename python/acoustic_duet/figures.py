@@ -65,11 +65,16 @@ def _save(fig, out: Path, name: str, data) -> list[Path]:
     return paths
 
 
-def fitness_curves(histories: dict[str, "object"], out: Path) -> list[Path]:
+def fitness_curves(histories: dict[str, "object"], out: Path, oracle_until: int = 0) -> list[Path]:
+    """Fig. 3a; ``oracle_until`` > 0 shades the generations of incremental evolution in which some
+    trials took the oracle's Sc, whose F is not the task's."""
     import pandas as pd
 
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4))
+    if oracle_until:
+        ax.axvspan(0, oracle_until, color="0.9", zorder=0)
+        ax.text(oracle_until / 2, 0.1, "oracle's Sc in some trials", color="grey", fontsize=8, ha="center")
     rows = []
     for label, h in histories.items():
         ax.plot(h.generation, h.best, linewidth=0.9, label=label)

@@ -10,7 +10,7 @@ from .figures import RunRef, fitness_curves, intervention_bars, protocol_traces,
 from .post import is_successful, summarise
 from .protocol import protocol_measures
 from .simulation import ENVIRONMENTS
-from .store import RunStore
+from .store import RunStore, first_generation_without_oracle
 
 
 def run_refs(directories: list[str]) -> list[RunRef]:
@@ -58,12 +58,21 @@ def _protocol_ref(refs: list[RunRef], summaries: dict, run: Optional[int] = None
     return max(scored, key=lambda r: summaries[r.label]["success %"].mean())
 
 
+def _oracle_until(refs: list[RunRef]) -> int:
+    """The last generation, over the runs, with an oracle trial, plus one (0: none had any)."""
+    until = 0
+    for ref in refs:
+        with RunStore.open(ref.directory) as store:
+            until = max(until, first_generation_without_oracle(store.run(ref.run).config))
+    return until
+
+
 def make_figures(directories: list[str], out: str | Path, seed: int = 0,
                  protocol_run: Optional[int] = None) -> dict[str, list[Path]]:
     out = Path(out)
     refs = run_refs(directories)
     histories, summaries, interventions, _ = _collect(refs)
-    made = {"fitness": fitness_curves(histories, out)}
+    made = {"fitness": fitness_curves(histories, out, oracle_until=_oracle_until(refs))}
     if summaries:
         made["success"] = success_heatmap(summaries, out)
     ref = _protocol_ref(refs, summaries, protocol_run)

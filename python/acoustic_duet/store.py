@@ -200,7 +200,9 @@ def _array(blob: bytes, shape: tuple[int, ...]) -> np.ndarray:
     return np.frombuffer(blob, dtype="<f8").reshape(shape).copy()
 
 
-def _oracle_generations(config: Config) -> int:
+def first_generation_without_oracle(config: Config) -> int:
+    """The first generation of a run evolved incrementally in which no trial takes the oracle's
+    Sc (0 for a run that never did)."""
     try:
         return int(config["controller.oracle_generations"]) + int(config["controller.oracle_handover"])
     except KeyError:  # stored before the fields existed
@@ -438,7 +440,7 @@ class RunStore:
         generation, of the best over the whole run."""
         if generation is None:
             # a run evolved incrementally is judged only on the generations after its oracle stage
-            first = _oracle_generations(self.run(run).config)
+            first = first_generation_without_oracle(self.run(run).config)
             row = self._db.execute(
                 "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? AND generation >= ?"
                 " ORDER BY best DESC, generation ASC LIMIT 1", (run, first)).fetchone()
