@@ -8,6 +8,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py runs/oracle-phase2 --door-work
     python experiments/diagnose.py runs/oracle-phase2 --two-way-search 150   (needs pycma: pip install cma)
     python experiments/diagnose.py runs/lights-inside-incremental --with-oracle 999 1500 2000 --runs 0 1
+    python experiments/diagnose.py data/replication/lights-inside-sc-unbroken/champions --with-oracle best
 """
 
 import argparse
@@ -36,8 +37,9 @@ parser.add_argument("--two-way-search", type=int, metavar="ITERATIONS",
                     help="Instead: CMA-ES from each champion's MM aimed at its weaker rotation, ITERATIONS iterations.")
 parser.add_argument("--sc-timing", action="store_true",
                     help="Instead: when each champion's Sc is right, in windows around the phase switch.")
-parser.add_argument("--with-oracle", type=int, nargs="+", metavar="GENERATION",
-                    help="Instead: each run's best of these generations, success with its own Sc and with the oracle's.")
+parser.add_argument("--with-oracle", nargs="+", metavar="GENERATION",
+                    help="Instead: each run's best of these generations (or 'best', its champion), success with its "
+                         "own Sc and with the oracle's.")
 parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
@@ -99,7 +101,7 @@ if args.with_oracle:
     with ad.RunStore.open(args.store) as store:
         infos = [i for i in store.runs() if not args.runs or i.run in args.runs]
     for info in infos:
-        t = with_and_without_oracle(args.store, info.run, args.with_oracle)
+        t = with_and_without_oracle(args.store, info.run, [None if g == "best" else int(g) for g in args.with_oracle])
         for _, row in t.iterrows():
             own = " / ".join(f"{row[f'own {e}']:.0f}" for e in ad.ENVIRONMENTS)
             given = " / ".join(f"{row[f'oracle {e}']:.0f}" for e in ad.ENVIRONMENTS)

@@ -148,7 +148,7 @@ def test_with_and_without_oracle_tells_a_constant_sc_from_a_missing_push():
     # Sc = 0 in E00 and E11 takes that push away, and gives it no anticlockwise one in exchange
     store = CHAMPIONS.parent / "lights-inside-sc-unbroken" / "champions"
     generation = ad.RunStore.open(store).best_genotype(5)[0]
-    row = with_and_without_oracle(store, 5, [generation], repetitions=1).iloc[0]
+    row = with_and_without_oracle(store, 5, [None], repetitions=1).iloc[0]
     assert row["generation"] == generation and row["F"] > 2
     assert row["own E00"] > 90 and row["own E11"] > 90 and row["oracle E00"] < 10
     assert row["own E10"] < 5 and row["oracle E10"] < 5

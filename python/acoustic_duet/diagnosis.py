@@ -313,7 +313,8 @@ def zone_door_twins(config: Any = None) -> float:
 def with_and_without_oracle(directory: Any, run: int, generations, repetitions: int = 2, seed: int = 1):
     """What MM can do and what MC lets it do, along a run: for each generation's best genotype,
     its stored fitness and its success per environment in a post-evaluation (24 orders x
-    ``repetitions``) with Sc from its own MC and with Sc from the oracle. Where the oracle's
+    ``repetitions``) with Sc from its own MC and with Sc from the oracle (a generation of None:
+    the run's champion). Where the oracle's
     column opens both rotations and the own only one, MC is what fails; where the oracle's
     opens one, MM has lost the other push."""
     import pandas as pd
