@@ -334,3 +334,41 @@ def with_and_without_oracle(directory: Any, run: int, generations, repetitions: 
                 row.update({f"{source} {env}": float(success[env]) for env in ENVIRONMENTS})
             rows.append(row)
     return pd.DataFrame(rows)
+
+
+#: Genes of MC in a genotype (MODEL 4.4).
+MC_GENES = slice(18, 67)
+
+
+def mc_reach(genotype: Any, config: Any = None, samples: int = 1000, mode: str = "random",
+             probability: float = 0.05, sd: float = 0.1, generations: int = 2, seed: int = 3):
+    """How far a categorisation lies from a genotype on MC's side alone: ``samples`` genotypes
+    keep its MM and take a new MC, either drawn afresh (``mode = "random"``, genes uniform in
+    [0, 1]) or its own mutated as the GA mutates (``"mutant"``); each is evaluated on
+    ``generations`` generation keys of 8 trials. One row per sample: its mean F and its success
+    in each rotation. With an MM that pushes both ways when given the right Sc, a sample that
+    succeeds in both rotations has an MC that categorises at the door."""
+    import pandas as pd
+
+    g = as_genotypes(genotype, "genotype")[0]
+    # the task itself: no trial of an incremental run's oracle stage
+    config = Config.coerce(config).with_updates({"controller": {"oracle_generations": 0, "oracle_handover": 0}})
+    if mode not in ("random", "mutant"):
+        raise ValueError(f"mode = {mode!r}: expected random or mutant")
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+        raise ValueError(f"samples = {samples!r}: expected an integer >= 1")
+    rng = np.random.default_rng(seed)
+    population = np.repeat(g[None, :], samples, 0)
+    if mode == "random":
+        population[:, MC_GENES] = rng.random((samples, 49))
+    else:
+        mc = population[:, MC_GENES]
+        hit = rng.random(mc.shape) < probability
+        mc[hit] = np.clip(mc[hit] + rng.normal(0.0, sd, hit.sum()), 0.0, 1.0)
+        population[:, MC_GENES] = mc
+    results = [evaluate(population, config, seed=seed, generation=k) for k in range(generations)]
+    trials = pd.concat([r.trials for r in results])
+    success = (trials.outcome == "success").groupby([trials.genotype, trials.environment.isin(ANTICLOCKWISE)]).mean()
+    table = success.unstack().rename(columns={True: "anticlockwise", False: "clockwise"})
+    table.insert(0, "F", np.mean([r.fitness for r in results], axis=0))
+    return table.reset_index(drop=True)
