@@ -152,3 +152,18 @@ def test_with_and_without_oracle_tells_a_constant_sc_from_a_missing_push():
     assert row["generation"] == generation and row["F"] > 2
     assert row["own E00"] > 90 and row["own E11"] > 90 and row["oracle E00"] < 10
     assert row["own E10"] < 5 and row["oracle E10"] < 5
+
+
+def test_mc_reach_keeps_mm_and_replaces_mc():
+    from acoustic_duet.diagnosis import mc_reach
+
+    # g6 of lights-inside-sc-unbroken pushes clockwise with the Sc = 1 its MC holds: a fresh MC
+    # takes that away more often than a mutated copy of its own does
+    champion = ad.load_run(CHAMPIONS.parent / "lights-inside-sc-unbroken" / "champions", 5)
+    fresh = mc_reach(champion.best_genotype(), champion.config, samples=24, mode="random", generations=1)
+    mutants = mc_reach(champion.best_genotype(), champion.config, samples=24, mode="mutant", generations=1)
+    assert list(fresh.columns) == ["F", "clockwise", "anticlockwise"] and len(fresh) == 24
+    assert mutants.clockwise.mean() > fresh.clockwise.mean() + 0.2
+    assert (fresh.anticlockwise < 0.5).all()
+    with pytest.raises(ValueError, match="mode"):
+        mc_reach(champion.best_genotype(), champion.config, mode="all")

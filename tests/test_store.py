@@ -208,6 +208,10 @@ def test_an_incremental_runs_champion_comes_after_its_oracle_stage_and_verify_re
     duet("verify", out, check=True)
     from acoustic_duet.report import _oracle_until, run_refs
     assert _oracle_until(run_refs([str(out)])) == 3
+    from acoustic_duet.report import make_report
+    make_report([str(out)], tmp_path / "report.md", with_measures=False)
+    runs_row = next(line for line in (tmp_path / "report.md").read_text().splitlines() if line.startswith("| run 0"))
+    assert runs_row.split(" | ")[3:5] == [f"{fitness:.3f}", str(g)]
     oracle = run.config.with_updates({"controller": {"sc_source": "oracle"}})
     staged = ad.evaluate(genes, config=run.config, seed=run.seed, generation=1).fitness.tolist()
     assert staged == ad.evaluate(genes, config=oracle, seed=run.seed, generation=1).fitness.tolist()

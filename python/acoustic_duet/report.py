@@ -163,7 +163,8 @@ def make_report(directories: list[str], out: str | Path, seed: int = 0, with_mea
         h = histories[ref.label]
         with RunStore.open(ref.directory) as store:
             info = store.run(ref.run)
-        best = h.loc[h.best.idxmax()] if len(h) else None
+        judged = h[h.generation >= first_generation_without_oracle(info.config)]  # the champion's generations
+        best = judged.loc[judged.best.idxmax()] if len(judged) else None
         md.append(f"| {ref.label} | {info.seed} | {len(h)}/{info.generations} | "
                   f"{best.best:.3f} | {int(best.generation)} | {info.status} |" if best is not None else
                   f"| {ref.label} | {info.seed} | 0/{info.generations} | - | - | {info.status} |")
