@@ -9,6 +9,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py runs/oracle-phase2 --two-way-search 150   (needs pycma: pip install cma)
     python experiments/diagnose.py runs/lights-inside-incremental --with-oracle 999 1500 2000 --runs 0 1
     python experiments/diagnose.py data/replication/lights-inside-sc-unbroken/champions --with-oracle best
+    python experiments/diagnose.py runs/lights-inside-handover --own-voice-mc 1700 --runs 0 1
 """
 
 import argparse
@@ -40,6 +41,9 @@ parser.add_argument("--sc-timing", action="store_true",
 parser.add_argument("--with-oracle", nargs="+", metavar="GENERATION",
                     help="Instead: each run's best of these generations (or 'best', its champion), success with its "
                          "own Sc and with the oracle's.")
+parser.add_argument("--own-voice-mc", metavar="GENERATION",
+                    help="Instead: each run's best of GENERATION (or 'best') with its own MC and with the hand-built "
+                         "MC of diagnosis.OWN_VOICE_MC: success per environment and F under each reading of c_i.")
 parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
@@ -107,6 +111,32 @@ if args.with_oracle:
             given = " / ".join(f"{row[f'oracle {e}']:.0f}" for e in ad.ENVIRONMENTS)
             print(f"| {info.run} | {info.condition} | {row['generation']:.0f} | {row['F']:.3f} | {own} | {given} |",
                   flush=True)
+    raise SystemExit
+
+if args.own_voice_mc:
+    from acoustic_duet.diagnosis import OWN_VOICE_MC, mc_genes
+    from acoustic_duet.post import post_evaluate, summarise
+
+    spans = ("to_cycle_900", "to_trial_end", "unbroken")
+    print_header("run", "condition", "generation", "MC", "success E10 / E01 / E00 / E11 %", *(f"F, {s}" for s in spans))
+    with ad.RunStore.open(args.store) as store:
+        for info in store.runs():
+            if args.runs and info.run not in args.runs:
+                continue
+            g, _, _, genes = store.best_genotype(info.run, None if args.own_voice_mc == "best" else int(args.own_voice_mc))
+            config = info.config.with_updates({"controller": {"oracle_generations": 0, "oracle_handover": 0,
+                                                              "sc_source": "network"}})
+            hand = genes.copy()
+            hand[18:] = mc_genes(*OWN_VOICE_MC, config=config)
+            for name, x in (("own", genes), ("hand-built", hand)):
+                success = summarise(post_evaluate(x, config, seed=1, repetitions=2))["success %"]
+                fs = []
+                for span in spans:
+                    c = config.with_updates({"fitness": {"categorisation_span": span}})
+                    fs.append(np.mean([ad.evaluate(np.repeat(x[None], 8, 0), c, seed=11, generation=k).fitness
+                                       for k in range(12)]))
+                print(f"| {info.run} | {info.condition} | {g} | {name} | {' / '.join(f'{v:.0f}' for v in success)} | "
+                      + " | ".join(f"{f:.2f}" for f in fs) + " |", flush=True)
     raise SystemExit
 
 if args.two_way_search:

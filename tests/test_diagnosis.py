@@ -167,3 +167,29 @@ def test_mc_reach_keeps_mm_and_replaces_mc():
     assert (fresh.anticlockwise < 0.5).all()
     with pytest.raises(ValueError, match="mode"):
         mc_reach(champion.best_genotype(), champion.config, mode="all")
+
+
+def test_the_hand_built_mc_sets_sc_by_the_sound_as_designed():
+    from acoustic_duet.diagnosis import OWN_VOICE_MC, mc_genes
+    from acoustic_duet.post import trace_sequence
+
+    # an MM that finds its zone whatever Sc is: the whole-trial oracle screen's first champion
+    champion = ad.load_run(CHAMPIONS.parent / "screens" / "oracle-lights-inside-whole-trial" / "champions", 0)
+    config = champion.config.with_updates({"controller": {"sc_source": "network"}})
+    genes = champion.best_genotype().copy()
+    genes[18:] = mc_genes(*OWN_VOICE_MC, config=config)
+    frame, _, _ = trace_sequence(genes, config, seed=1, order=["E00", "E10", "E01", "E11"], index=0)
+    expected = {"E00": 0, "E10": 1, "E01": 1, "E11": 1}
+    checked = 0
+    for (_, env), trial in frame.groupby(["trial", "environment"], sort=False):
+        phase_two = trial[trial.phase == 2]
+        if len(phase_two):
+            first = phase_two.iloc[0]
+            assert int(first.r0_sc) == int(first.r1_sc) == expected[env], env
+            checked += 1
+        on_black = trial[[f"r{r}_FS" for r in (0, 1)]].to_numpy() == 1.0
+        speaking = trial[[f"r{r}_speaker" for r in (0, 1)]].to_numpy().astype(bool)
+        assert (speaking[1:] == on_black[:-1]).all(), env  # the speaker follows the floor one cycle late
+    assert checked >= 3
+    with pytest.raises(ValueError, match="beta_1"):
+        mc_genes(13.0, {1: dict(beta=-9.0)})

@@ -372,3 +372,36 @@ def mc_reach(genotype: Any, config: Any = None, samples: int = 1000, mode: str =
     table = success.unstack().rename(columns={True: "anticlockwise", False: "clockwise"})
     table.insert(0, "F", np.mean([r.fitness for r in results], axis=0))
     return table.reset_index(drop=True)
+
+
+def mc_genes(gain: float, neurons: dict, config: Any = None) -> np.ndarray:
+    """MC's 49 genes for a network given by its parameters (the inverse of MODEL 4.5 under
+    ``config``'s ranges): MC's input gain, and per neuron i in 1..6 a dict with ``w`` (its
+    incoming weights, {j: w_ji}), ``tau`` (s) and ``beta``; what is not given is 0 (tau 0.1 s)."""
+    c = Config.coerce(config)
+    lin = lambda value, lo, hi, name: _unit((value - c[f"controller.{lo}"]) / (c[f"controller.{hi}"] - c[f"controller.{lo}"]), name)
+    genes = [lin(gain, "gain_min", "gain_max", "gain")]
+    for i in range(1, 7):
+        n = neurons.get(i, {})
+        genes += [lin(n.get("w", {}).get(j, 0.0), "weight_min", "weight_max", f"w_{j}{i}") for j in range(1, 7)]
+        genes.append(lin(np.log10(n.get("tau", 0.1)), "tau_log10_min", "tau_log10_max", f"tau_{i}"))
+        genes.append(lin(n.get("beta", 0.0), "bias_min", "bias_max", f"beta_{i}"))
+    return np.array(genes)
+
+
+def _unit(x: float, name: str) -> float:
+    if not 0.0 <= x <= 1.0:
+        raise ValueError(f"{name}: outside the range its gene maps to")
+    return float(x)
+
+
+#: A hand-built MC for the simplest protocol the sound allows: a robot on black sounds while it
+#: is there; hearing any sound sets Sc to 1, a zone reached in silence sets it to 0, and it
+#: holds between. Right in E10, E01 and E00, wrong in E11 (both on black hear themselves).
+OWN_VOICE_MC = (13.0, {
+    1: dict(beta=-5.0),                              # the floor: grey 0.82, black 1.00, white 0.01
+    2: dict(beta=-5.0),                              # hearing
+    3: dict(w={1: 10.0, 2: -10.0}, beta=-5.0),       # on a zone and nothing heard
+    5: dict(w={1: 5.5}, beta=-5.0),                  # the speaker: on black only
+    6: dict(w={2: 10.0, 3: -10.0, 6: 10.0}, beta=-5.0),  # Sc: set by sound, reset on a silent zone, latched
+})
