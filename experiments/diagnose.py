@@ -10,6 +10,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py runs/lights-inside-incremental --with-oracle 999 1500 2000 --runs 0 1
     python experiments/diagnose.py data/replication/lights-inside-sc-unbroken/champions --with-oracle best
     python experiments/diagnose.py runs/lights-inside-handover --own-voice-mc 1700 --runs 0 1
+    python experiments/diagnose.py runs/lights-inside-handover --mc-reach 1700 --runs 0 1
 """
 
 import argparse
@@ -44,6 +45,9 @@ parser.add_argument("--with-oracle", nargs="+", metavar="GENERATION",
 parser.add_argument("--own-voice-mc", metavar="GENERATION",
                     help="Instead: each run's best of GENERATION (or 'best') with its own MC and with the hand-built "
                          "MC of diagnosis.OWN_VOICE_MC: success per environment and F under each reading of c_i.")
+parser.add_argument("--mc-reach", metavar="GENERATION",
+                    help="Instead: each run's best of GENERATION (or 'best') with 1,000 fresh MCs and 1,000 mutants "
+                         "of its own: how many succeed in half the trials of one rotation, and of both.")
 parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
@@ -137,6 +141,24 @@ if args.own_voice_mc:
                                        for k in range(12)]))
                 print(f"| {info.run} | {info.condition} | {g} | {name} | {' / '.join(f'{v:.0f}' for v in success)} | "
                       + " | ".join(f"{f:.2f}" for f in fs) + " |", flush=True)
+    raise SystemExit
+
+if args.mc_reach:
+    from acoustic_duet.diagnosis import mc_reach
+
+    print_header("run", "condition", "generation", "MCs", "one rotation >= 50 %", "both >= 50 %", "both >= 25 %",
+                 "best of the weaker rotation %")
+    with ad.RunStore.open(args.store) as store:
+        for info in store.runs():
+            if args.runs and info.run not in args.runs:
+                continue
+            g, _, _, genes = store.best_genotype(info.run, None if args.mc_reach == "best" else int(args.mc_reach))
+            for mode in ("random", "mutant"):
+                t = mc_reach(genes, info.config, samples=1000, mode=mode)
+                weaker = np.minimum(t.anticlockwise, t.clockwise)
+                one = ((t.anticlockwise >= 0.5) | (t.clockwise >= 0.5)).sum()
+                print(f"| {info.run} | {info.condition} | {g} | {mode} | {one} | {(weaker >= 0.5).sum()} | "
+                      f"{(weaker >= 0.25).sum()} | {100 * weaker.max():.0f} |", flush=True)
     raise SystemExit
 
 if args.two_way_search:
