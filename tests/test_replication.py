@@ -30,7 +30,9 @@ def test_every_champion_verifies_to_the_bit(duet):
     for champions, runs in ((DATA / "champions", 10), (DATA / "sc-trial-end" / "champions", 10),
                             (DATA / "sc-trial-end-partner-voice" / "champions", 6),
                             (DATA / "lights-inside-sc-trial-end" / "champions", 6),
-                            (DATA / "lights-inside-sc-unbroken" / "champions", 8)):
+                            (DATA / "lights-inside-sc-unbroken" / "champions", 8),
+                            (DATA / "lights-inside-incremental" / "champions", 2),
+                            (DATA / "lights-inside-handover" / "champions", 2)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
