@@ -175,9 +175,7 @@ fn evaluate_on<C: Controller, I: Isa>(
     let params = FitnessParams::new(config);
     let network_source = ScSource::parse(&config.controller.sc_source).expect("validated config");
     // incremental evolution: the first trials of an evaluation in the oracle stage of a run
-    let oracle_trials = config
-        .controller
-        .oracle_trials(key.generation, order.len());
+    let oracle_trials = config.controller.oracle_trials(key.generation, order.len());
     let mut trials = Vec::with_capacity(order.len());
     let Some((&first, _)) = order.split_first() else {
         return Evaluation {
@@ -426,7 +424,10 @@ pub(crate) mod tests {
     #[test]
     fn the_generations_of_the_oracle_stage_are_evaluated_with_the_oracles_sc() {
         let mut staged = Config::default();
-        (staged.controller.oracle_generations, staged.controller.oracle_handover) = (4, 3);
+        (
+            staged.controller.oracle_generations,
+            staged.controller.oracle_handover,
+        ) = (4, 3);
         let mut oracle = Config::default();
         oracle.controller.sc_source = "oracle".to_string();
         let network = Config::default();
@@ -443,8 +444,14 @@ pub(crate) mod tests {
         let handover = evaluations(&staged, 6); // ceil(8 / 3) = 3 oracle trials
         let (o, n) = (evaluations(&oracle, 6), evaluations(&network, 6));
         let first_differs = (0..8).find(|&g| o[g].trials[0] != n[g].trials[0]).unwrap();
-        assert_eq!(handover[first_differs].trials[0], o[first_differs].trials[0]);
-        assert_ne!(handover[first_differs].trials[0], n[first_differs].trials[0]);
+        assert_eq!(
+            handover[first_differs].trials[0],
+            o[first_differs].trials[0]
+        );
+        assert_ne!(
+            handover[first_differs].trials[0],
+            n[first_differs].trials[0]
+        );
     }
 
     #[test]
