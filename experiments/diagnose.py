@@ -11,6 +11,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py data/replication/lights-inside-sc-unbroken/champions --with-oracle best
     python experiments/diagnose.py runs/lights-inside-handover --own-voice-mc 1700 --runs 0 1
     python experiments/diagnose.py runs/lights-inside-handover --mc-reach 1700 --runs 0 1
+    python experiments/diagnose.py runs/lights-inside-handover --mc-features 1700 --runs 0 1
 """
 
 import argparse
@@ -48,6 +49,9 @@ parser.add_argument("--own-voice-mc", metavar="GENERATION",
 parser.add_argument("--mc-reach", metavar="GENERATION",
                     help="Instead: each run's best of GENERATION (or 'best') with 1,000 fresh MCs and 1,000 mutants "
                          "of its own: how many succeed in half the trials of one rotation, and of both.")
+parser.add_argument("--mc-features", metavar="GENERATION",
+                    help="Instead: each run's best of GENERATION (or 'best') with 300 fresh MCs: how many gate the "
+                         "speaker by the floor's colour, and how many set Sc by what they hear, in phase 1.")
 parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
@@ -159,6 +163,31 @@ if args.mc_reach:
                 one = ((t.anticlockwise >= 0.5) | (t.clockwise >= 0.5)).sum()
                 print(f"| {info.run} | {info.condition} | {g} | {mode} | {one} | {(weaker >= 0.5).sum()} | "
                       f"{(weaker >= 0.25).sum()} | {100 * weaker.max():.0f} |", flush=True)
+    raise SystemExit
+
+if args.mc_features:
+    from acoustic_duet.diagnosis import mc_features
+
+    print_header("run", "condition", "generation", "MCs seeing both colours", "speaker on black only",
+                 "speaker on grey only", "speaker differs by colour", "speaker always on / off",
+                 "MCs hearing and not", "Sc follows the sound", "Sc the opposite", "Sc constant")
+    with ad.RunStore.open(args.store) as store:
+        for info in store.runs():
+            if args.runs and info.run not in args.runs:
+                continue
+            g, _, _, genes = store.best_genotype(info.run, None if args.mc_features == "best" else int(args.mc_features))
+            t = mc_features(genes, info.config)
+            b, gr = t["speaker on black"], t["speaker on grey"]
+            seen = b.notna() & gr.notna()
+            b, gr = b[seen], gr[seen]
+            h, s = t["Sc = 1 hearing"], t["Sc = 1 silent"]
+            both = h.notna() & s.notna()
+            h, s = h[both], s[both]
+            print(f"| {info.run} | {info.condition} | {g} | {seen.sum()} | {((b > .8) & (gr < .2)).sum()} | "
+                  f"{((gr > .8) & (b < .2)).sum()} | {((b - gr).abs() > .5).sum()} | "
+                  f"{((b > .9) & (gr > .9)).sum()} / {((b < .1) & (gr < .1)).sum()} | {both.sum()} | "
+                  f"{((h > .8) & (s < .2)).sum()} | {((h < .2) & (s > .8)).sum()} | "
+                  f"{(((h > .9) & (s > .9)) | ((h < .1) & (s < .1))).sum()} |", flush=True)
     raise SystemExit
 
 if args.two_way_search:

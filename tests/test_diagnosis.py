@@ -193,3 +193,16 @@ def test_the_hand_built_mc_sets_sc_by_the_sound_as_designed():
     assert checked >= 3
     with pytest.raises(ValueError, match="beta_1"):
         mc_genes(13.0, {1: dict(beta=-9.0)})
+
+
+def test_mc_features_reads_what_fresh_mcs_do_in_phase_one():
+    from acoustic_duet.diagnosis import mc_features
+
+    champion = ad.load_run(CHAMPIONS.parent / "screens" / "oracle-lights-inside-whole-trial" / "champions", 0)
+    t = mc_features(champion.best_genotype(), champion.config, samples=6)
+    assert list(t.columns) == ["speaker on black", "speaker on grey", "Sc = 1 hearing", "Sc = 1 silent"]
+    assert len(t) == 6 and t["speaker on black"].notna().sum() >= 3
+    values = t.to_numpy()
+    assert ((values[~np.isnan(values)] >= 0) & (values[~np.isnan(values)] <= 1)).all()
+    # the draws differ: fresh MCs do not all sound alike
+    assert t["speaker on black"].nunique() > 1

@@ -405,3 +405,31 @@ OWN_VOICE_MC = (13.0, {
     5: dict(w={1: 5.5}, beta=-5.0),                  # the speaker: on black only
     6: dict(w={2: 10.0, 3: -10.0, 6: 10.0}, beta=-5.0),  # Sc: set by sound, reset on a silent zone, latched
 })
+
+
+def mc_features(genotype: Any, config: Any = None, samples: int = 300, seed: int = 5):
+    """What fresh MCs do in phase 1 under a genotype's MM: each of ``samples`` MCs drawn
+    afresh (genes uniform in [0, 1]) is traced through one sequence E00, E10, E01, E11, and one
+    row gives, over the phase-1 cycles of both robots, the share with the speaker on over black
+    and over grey floor, and the share with Sc = 1 while hearing a sound and while not (NaN where
+    no such cycle came). The simplest protocol needs the speaker on over black and off over grey
+    (or the other way round) and Sc that follows what is heard."""
+    import pandas as pd
+
+    from .post import trace_sequence
+
+    g = as_genotypes(genotype, "genotype")[0]
+    config = Config.coerce(config).with_updates({"controller": {"oracle_generations": 0, "oracle_handover": 0}})
+    rng = np.random.default_rng(seed)
+    rows = []
+    for k in range(samples):
+        x = g.copy()
+        x[MC_GENES] = rng.random(49)
+        frame, _, _ = trace_sequence(x, config, seed=1, order=["E00", "E10", "E01", "E11"], index=k)
+        p1 = frame[frame.phase == 1]
+        col = lambda name: np.concatenate([p1[f"r0_{name}"].to_numpy(), p1[f"r1_{name}"].to_numpy()]).astype(float)
+        fs, speaker, heard, sc = col("FS"), col("speaker"), col("SI"), col("sc")
+        share = lambda v, mask: float(v[mask].mean()) if mask.any() else np.nan
+        rows.append({"speaker on black": share(speaker, fs == 1.0), "speaker on grey": share(speaker, fs == 0.5),
+                     "Sc = 1 hearing": share(sc, heard == 1.0), "Sc = 1 silent": share(sc, heard == 0.0)})
+    return pd.DataFrame(rows)
