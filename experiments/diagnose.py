@@ -12,6 +12,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py runs/lights-inside-handover --own-voice-mc 1700 --runs 0 1
     python experiments/diagnose.py runs/lights-inside-handover --mc-reach 1700 --runs 0 1
     python experiments/diagnose.py runs/lights-inside-handover --mc-features 1700 --runs 0 1
+    python experiments/diagnose.py data/replication/sc-trial-end/champions --zone-overlap
 """
 
 import argparse
@@ -52,6 +53,8 @@ parser.add_argument("--mc-reach", metavar="GENERATION",
 parser.add_argument("--mc-features", metavar="GENERATION",
                     help="Instead: each run's best of GENERATION (or 'best') with 300 fresh MCs: how many gate the "
                          "speaker by the floor's colour, and how many set Sc by what they hear, in phase 1.")
+parser.add_argument("--zone-overlap", action="store_true",
+                    help="Instead: per champion, the median length of phase 1 and of the time both robots stand on their zones.")
 parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
@@ -188,6 +191,16 @@ if args.mc_features:
                   f"{((b > .9) & (gr > .9)).sum()} / {((b < .1) & (gr < .1)).sum()} | {both.sum()} | "
                   f"{((h > .8) & (s < .2)).sum()} | {((h < .2) & (s > .8)).sum()} | "
                   f"{(((h > .9) & (s > .9)) | ((h < .1) & (s < .1))).sum()} |", flush=True)
+    raise SystemExit
+
+if args.zone_overlap:
+    from acoustic_duet.diagnosis import zone_overlap
+
+    print_header("run", "condition", "trials", "phase 1, median (s)", "both on their zones, median (s)")
+    for info, champ in champions():
+        t = zone_overlap(champ.genotype, champ.run.config)
+        print(f"| {info.run} | {info.condition} | {len(t)} | {t['phase 1 (s)'].median():.1f} | "
+              f"{t['both on zones (s)'].median():.1f} |", flush=True)
     raise SystemExit
 
 if args.two_way_search:

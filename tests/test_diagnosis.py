@@ -206,3 +206,14 @@ def test_mc_features_reads_what_fresh_mcs_do_in_phase_one():
     assert ((values[~np.isnan(values)] >= 0) & (values[~np.isnan(values)] <= 1)).all()
     # the draws differ: fresh MCs do not all sound alike
     assert t["speaker on black"].nunique() > 1
+
+
+def test_zone_overlap_is_part_of_phase_one():
+    from acoustic_duet.diagnosis import zone_overlap
+
+    champion = ad.load_run(CHAMPIONS.parent / "sc-trial-end" / "champions", 8)
+    t = zone_overlap(champion.best_genotype(), champion.config, orders=2)
+    assert len(t) >= 4 and set(t.environment) <= set(ad.ENVIRONMENTS)
+    assert (t["both on zones (s)"] <= t["phase 1 (s)"]).all()
+    # phase 1 ends once both robots have stood 6 s on their zones, the later of them at the end
+    assert (t["both on zones (s)"] > 0).all() and t["phase 1 (s)"].min() >= 6

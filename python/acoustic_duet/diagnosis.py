@@ -433,3 +433,26 @@ def mc_features(genotype: Any, config: Any = None, samples: int = 300, seed: int
         rows.append({"speaker on black": share(speaker, fs == 1.0), "speaker on grey": share(speaker, fs == 0.5),
                      "Sc = 1 hearing": share(sc, heard == 1.0), "Sc = 1 silent": share(sc, heard == 0.0)})
     return pd.DataFrame(rows)
+
+
+def zone_overlap(genotype: Any, config: Any = None, orders: int = 12, seed: int = 1):
+    """The window for talking: over the first ``orders`` of the 24 orders (one sequence each),
+    one row per trial that reached phase 2, with its phase-1 length and the phase-1 time both
+    robots stood on their zones at once (s)."""
+    import pandas as pd
+
+    from .post import trace_sequence
+
+    g = as_genotypes(genotype, "genotype")[0]
+    config = Config.coerce(config)
+    dt = config["trial.dt"]
+    rows = []
+    for index, order in enumerate(list(permutations(ENVIRONMENTS))[:orders]):
+        frame, _, _ = trace_sequence(g, config, seed=seed, order=list(order), index=index)
+        for (_, env), trial in frame.groupby(["trial", "environment"], sort=False):
+            if not (trial.phase == 2).any():
+                continue
+            one = trial[trial.phase == 1]
+            together = (one.r0_FS.to_numpy() > 0) & (one.r1_FS.to_numpy() > 0)
+            rows.append({"environment": env, "phase 1 (s)": len(one) * dt, "both on zones (s)": together.sum() * dt})
+    return pd.DataFrame(rows)
