@@ -65,6 +65,16 @@ def print_header(*columns: str) -> None:
     print("|" + "---|" * len(columns))
 
 
+def generation_bests(which):
+    """(run info, generation, genotype) of each run's best of generation ``which``, or with
+    'best', of its champion."""
+    with ad.RunStore.open(args.store) as store:
+        for info in store.runs():
+            if not args.runs or info.run in args.runs:
+                g, _, _, genes = store.best_genotype(info.run, None if which == "best" else int(which))
+                yield info, g, genes
+
+
 def champions():
     """Each run's champion, for runs with at least one stored generation."""
     with ad.RunStore.open(args.store) as store:
@@ -125,29 +135,24 @@ if args.with_oracle:
     raise SystemExit
 
 if args.own_voice_mc:
-    from acoustic_duet.diagnosis import OWN_VOICE_MC, mc_genes
+    from acoustic_duet.diagnosis import MC_GENES, OWN_VOICE_MC, mc_genes, without_oracle_stage
     from acoustic_duet.post import post_evaluate, summarise
 
     spans = ("to_cycle_900", "to_trial_end", "unbroken")
     print_header("run", "condition", "generation", "MC", "success E10 / E01 / E00 / E11 %", *(f"F, {s}" for s in spans))
-    with ad.RunStore.open(args.store) as store:
-        for info in store.runs():
-            if args.runs and info.run not in args.runs:
-                continue
-            g, _, _, genes = store.best_genotype(info.run, None if args.own_voice_mc == "best" else int(args.own_voice_mc))
-            config = info.config.with_updates({"controller": {"oracle_generations": 0, "oracle_handover": 0,
-                                                              "sc_source": "network"}})
-            hand = genes.copy()
-            hand[18:] = mc_genes(*OWN_VOICE_MC, config=config)
-            for name, x in (("own", genes), ("hand-built", hand)):
-                success = summarise(post_evaluate(x, config, seed=1, repetitions=2))["success %"]
-                fs = []
-                for span in spans:
-                    c = config.with_updates({"fitness": {"categorisation_span": span}})
-                    fs.append(np.mean([ad.evaluate(np.repeat(x[None], 8, 0), c, seed=11, generation=k).fitness
-                                       for k in range(12)]))
-                print(f"| {info.run} | {info.condition} | {g} | {name} | {' / '.join(f'{v:.0f}' for v in success)} | "
-                      + " | ".join(f"{f:.2f}" for f in fs) + " |", flush=True)
+    for info, g, genes in generation_bests(args.own_voice_mc):
+        config = without_oracle_stage(info.config).with_updates({"controller": {"sc_source": "network"}})
+        hand = genes.copy()
+        hand[MC_GENES] = mc_genes(*OWN_VOICE_MC, config=config)
+        for name, x in (("own", genes), ("hand-built", hand)):
+            success = summarise(post_evaluate(x, config, seed=1, repetitions=2))["success %"]
+            fs = []
+            for span in spans:
+                c = config.with_updates({"fitness": {"categorisation_span": span}})
+                fs.append(np.mean([ad.evaluate(np.repeat(x[None], 8, 0), c, seed=11, generation=k).fitness
+                                   for k in range(12)]))
+            print(f"| {info.run} | {info.condition} | {g} | {name} | {' / '.join(f'{v:.0f}' for v in success)} | "
+                  + " | ".join(f"{f:.2f}" for f in fs) + " |", flush=True)
     raise SystemExit
 
 if args.mc_reach:
@@ -155,17 +160,13 @@ if args.mc_reach:
 
     print_header("run", "condition", "generation", "MCs", "one rotation >= 50 %", "both >= 50 %", "both >= 25 %",
                  "best of the weaker rotation %")
-    with ad.RunStore.open(args.store) as store:
-        for info in store.runs():
-            if args.runs and info.run not in args.runs:
-                continue
-            g, _, _, genes = store.best_genotype(info.run, None if args.mc_reach == "best" else int(args.mc_reach))
-            for mode in ("random", "mutant"):
-                t = mc_reach(genes, info.config, samples=1000, mode=mode)
-                weaker = np.minimum(t.anticlockwise, t.clockwise)
-                one = ((t.anticlockwise >= 0.5) | (t.clockwise >= 0.5)).sum()
-                print(f"| {info.run} | {info.condition} | {g} | {mode} | {one} | {(weaker >= 0.5).sum()} | "
-                      f"{(weaker >= 0.25).sum()} | {100 * weaker.max():.0f} |", flush=True)
+    for info, g, genes in generation_bests(args.mc_reach):
+        for mode in ("random", "mutant"):
+            t = mc_reach(genes, info.config, samples=1000, mode=mode)
+            weaker = np.minimum(t.anticlockwise, t.clockwise)
+            one = ((t.anticlockwise >= 0.5) | (t.clockwise >= 0.5)).sum()
+            print(f"| {info.run} | {info.condition} | {g} | {mode} | {one} | {(weaker >= 0.5).sum()} | "
+                  f"{(weaker >= 0.25).sum()} | {100 * weaker.max():.0f} |", flush=True)
     raise SystemExit
 
 if args.mc_features:
@@ -174,23 +175,19 @@ if args.mc_features:
     print_header("run", "condition", "generation", "MCs seeing both colours", "speaker on black only",
                  "speaker on grey only", "speaker differs by colour", "speaker always on / off",
                  "MCs hearing and not", "Sc follows the sound", "Sc the opposite", "Sc constant")
-    with ad.RunStore.open(args.store) as store:
-        for info in store.runs():
-            if args.runs and info.run not in args.runs:
-                continue
-            g, _, _, genes = store.best_genotype(info.run, None if args.mc_features == "best" else int(args.mc_features))
-            t = mc_features(genes, info.config)
-            b, gr = t["speaker on black"], t["speaker on grey"]
-            seen = b.notna() & gr.notna()
-            b, gr = b[seen], gr[seen]
-            h, s = t["Sc = 1 hearing"], t["Sc = 1 silent"]
-            both = h.notna() & s.notna()
-            h, s = h[both], s[both]
-            print(f"| {info.run} | {info.condition} | {g} | {seen.sum()} | {((b > .8) & (gr < .2)).sum()} | "
-                  f"{((gr > .8) & (b < .2)).sum()} | {((b - gr).abs() > .5).sum()} | "
-                  f"{((b > .9) & (gr > .9)).sum()} / {((b < .1) & (gr < .1)).sum()} | {both.sum()} | "
-                  f"{((h > .8) & (s < .2)).sum()} | {((h < .2) & (s > .8)).sum()} | "
-                  f"{(((h > .9) & (s > .9)) | ((h < .1) & (s < .1))).sum()} |", flush=True)
+    for info, g, genes in generation_bests(args.mc_features):
+        t = mc_features(genes, info.config)
+        b, gr = t["speaker on black"], t["speaker on grey"]
+        seen = b.notna() & gr.notna()
+        b, gr = b[seen], gr[seen]
+        h, s = t["Sc = 1 hearing"], t["Sc = 1 silent"]
+        both = h.notna() & s.notna()
+        h, s = h[both], s[both]
+        print(f"| {info.run} | {info.condition} | {g} | {seen.sum()} | {((b > .8) & (gr < .2)).sum()} | "
+              f"{((gr > .8) & (b < .2)).sum()} | {((b - gr).abs() > .5).sum()} | "
+              f"{((b > .9) & (gr > .9)).sum()} / {((b < .1) & (gr < .1)).sum()} | {both.sum()} | "
+              f"{((h > .8) & (s < .2)).sum()} | {((h < .2) & (s > .8)).sum()} | "
+              f"{(((h > .9) & (s > .9)) | ((h < .1) & (s < .1))).sum()} |", flush=True)
     raise SystemExit
 
 if args.zone_overlap:

@@ -314,9 +314,8 @@ def with_and_without_oracle(directory: Any, run: int, generations, repetitions: 
     """What MM can do and what MC lets it do, along a run: for each generation's best genotype,
     its stored fitness and its success per environment in a post-evaluation (24 orders x
     ``repetitions``) with Sc from its own MC and with Sc from the oracle (a generation of None:
-    the run's champion). Where the oracle's
-    column opens both rotations and the own only one, MC is what fails; where the oracle's
-    opens one, MM has lost the other push."""
+    the run's champion). Where the oracle's column opens both rotations and the own only one,
+    MC is what fails; where the oracle's opens one, MM has lost the other push."""
     import pandas as pd
 
     from .post import post_evaluate, summarise
@@ -340,6 +339,12 @@ def with_and_without_oracle(directory: Any, run: int, generations, repetitions: 
 MC_GENES = slice(18, 67)
 
 
+def without_oracle_stage(config: Any = None) -> Config:
+    """``config`` with no incremental-evolution stage, so that evaluations keyed by small
+    generation numbers are the task itself."""
+    return Config.coerce(config).with_updates({"controller": {"oracle_generations": 0, "oracle_handover": 0}})
+
+
 def mc_reach(genotype: Any, config: Any = None, samples: int = 1000, mode: str = "random",
              probability: float = 0.05, sd: float = 0.1, generations: int = 2, seed: int = 3):
     """How far a categorisation lies from a genotype on MC's side alone: ``samples`` genotypes
@@ -351,8 +356,7 @@ def mc_reach(genotype: Any, config: Any = None, samples: int = 1000, mode: str =
     import pandas as pd
 
     g = as_genotypes(genotype, "genotype")[0]
-    # the task itself: no trial of an incremental run's oracle stage
-    config = Config.coerce(config).with_updates({"controller": {"oracle_generations": 0, "oracle_handover": 0}})
+    config = without_oracle_stage(config)
     if mode not in ("random", "mutant"):
         raise ValueError(f"mode = {mode!r}: expected random or mutant")
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
@@ -419,7 +423,7 @@ def mc_features(genotype: Any, config: Any = None, samples: int = 300, seed: int
     from .post import trace_sequence
 
     g = as_genotypes(genotype, "genotype")[0]
-    config = Config.coerce(config).with_updates({"controller": {"oracle_generations": 0, "oracle_handover": 0}})
+    config = Config.coerce(config)  # traces are keyed as post-evaluations: no oracle stage applies
     rng = np.random.default_rng(seed)
     rows = []
     for k in range(samples):

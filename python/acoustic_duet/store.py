@@ -30,6 +30,7 @@ from typing import Any, Optional
 
 import numpy as np
 
+from . import _core
 from .config import Config
 
 DB_NAME = "runs.sqlite"
@@ -202,11 +203,8 @@ def _array(blob: bytes, shape: tuple[int, ...]) -> np.ndarray:
 
 def first_generation_without_oracle(config: Config) -> int:
     """The first generation of a run evolved incrementally in which no trial takes the oracle's
-    Sc (0 for a run that never did)."""
-    try:
-        return int(config["controller.oracle_generations"]) + int(config["controller.oracle_handover"])
-    except KeyError:  # stored before the fields existed
-        return 0
+    Sc (0 for a run that never did); the core's rule, so stored configs take its defaults."""
+    return _core.first_generation_without_oracle(config.to_json())
 
 
 @dataclass(frozen=True)
