@@ -211,6 +211,8 @@ config_section! {
             "Partial phase-2 credit when a robot does not reach its goal: push_point, door, goal_distance or press_credit (docs/model.md).";
         categorisation_span: String = "to_cycle_900".to_string(), "", "chosen",
             "Cycles c_i is a fraction of: to_cycle_900 (t_c to cycle 900; after a success the rest count as right, after a crash or trial-and-error as wrong), to_trial_end (only the phase-2 cycles the trial lasted), or unbroken (as to_cycle_900, counting only the cycles before Sc was first wrong) (docs/model.md).";
+        trial_and_error_b: String = "zero".to_string(), "", "chosen",
+            "Phase-2 score b_i of a trial that ended in trial-and-error: zero (forfeited, as after a crash) or earned (the partial credit earned until then is kept, so the penalty is the rest of the trial lost) (docs/model.md).";
         push_point_along: f64 = 12.0, "cm", "chosen", "push_point shaping: distance of the push point from the pivot along the closed bar.";
         push_point_off: f64 = 6.3, "cm", "chosen", "push_point shaping: distance of the push point from the bar's axis.";
         opening_target_deg: f64 = 60.0, "deg", "chosen", "push_point, door and press_credit shaping: the opening credit is full at this door angle, and beyond counts from it.";
@@ -300,6 +302,15 @@ named_choice! {
         ToCycle900 = "to_cycle_900",
         ToTrialEnd = "to_trial_end",
         Unbroken = "unbroken",
+    }
+}
+
+named_choice! {
+    /// What a trial ended by trial-and-error keeps of b_i (MODEL 6, the
+    /// `fitness.trial_and_error_b` field).
+    "fitness.trial_and_error_b" => pub enum TrialAndErrorCredit {
+        Zero = "zero",
+        Earned = "earned",
     }
 }
 
@@ -530,6 +541,7 @@ impl Config {
         }
         Phase2Shaping::parse(&f.phase2_shaping)?;
         CategorisationSpan::parse(&f.categorisation_span)?;
+        TrialAndErrorCredit::parse(&f.trial_and_error_b)?;
         positive("fitness", "push_point_along", f.push_point_along)?;
         positive("fitness", "push_point_off", f.push_point_off)?;
         if f.press_cycles == 0 {

@@ -346,3 +346,44 @@ fn the_press_credit_pays_for_pressing_the_needed_arm_alone() {
         }
     }
 }
+
+/// b of both robots after the lower one, in phase 2 of E10, drives towards its push point and
+/// across the pivot into trial-and-error while the upper one waits.
+fn phase_two_score_after_trial_and_error(credit: &str) -> ([f64; 2], f64) {
+    use duet_core::sim::{Phase, Pose};
+    use duet_core::task::{FitnessParams, Sequence, TrialScorer};
+    let mut config = Config::default();
+    config.noise.enabled = false;
+    config.fitness.trial_and_error_b = credit.into();
+    let mut seq = Sequence::new(&config, StreamKey::default(), Environment::E10, Phase::Two);
+    seq.world.poses = [Pose::new(0.0, -200.0, 0.0), Pose::new(0.0, 200.0, 0.0)];
+    seq.place(0, Pose::new(-15.0, -6.35, 0.0)).unwrap();
+    seq.place(1, Pose::new(0.0, 30.0, 0.0)).unwrap();
+    let mut scorer = TrialScorer::begin(FitnessParams::new(&config), &seq);
+    let outcome = loop {
+        let o = seq.step(&[[5.0, 5.0], [0.0, 0.0]], [false; 2]);
+        scorer.after_cycle(&seq, Phase::Two, [true; 2]);
+        if let Some(o) = o {
+            break o;
+        }
+    };
+    assert_eq!(outcome, Outcome::TrialAndError);
+    let score = scorer.finish(&seq);
+    let push_point_gap = 12.0 - seq.world.poses[0].position.x;
+    ([score.robots[0].b, score.robots[1].b], push_point_gap)
+}
+
+#[test]
+fn trial_and_error_forfeits_b_unless_the_earned_credit_is_kept() {
+    assert_eq!(phase_two_score_after_trial_and_error("zero").0, [0.0, 0.0]);
+    let ([mover, waiter], gap) = phase_two_score_after_trial_and_error("earned");
+    // the mover drove along the bar towards its anticlockwise push point (12, -6.3) and
+    // stopped where it crossed the pivot: a quarter of its approach, nothing for an opening
+    let approach = 1.0 - gap / 27.0;
+    assert!(gap > 10.0 && gap < 12.0, "{gap}");
+    assert!(
+        (mover - 0.25 * approach).abs() < 1e-3,
+        "{mover} vs {approach}"
+    );
+    assert_eq!(waiter, 0.0);
+}

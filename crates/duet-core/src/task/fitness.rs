@@ -2,7 +2,7 @@
 //! F = w_a (a_1 + a_2) + w_b (b_1 + b_2) + w_c (c_1 + c_2), at most 3.4 with the paper's weights.
 //! a_i scores phase 1 (the zone), b_i phase 2 (through the door), c_i the categorisation Sc.
 
-use crate::config::{CategorisationSpan, Config, Phase2Shaping};
+use crate::config::{CategorisationSpan, Config, Phase2Shaping, TrialAndErrorCredit};
 use crate::geometry::Vec2;
 use crate::sim::{Environment, Phase, Rotation, Side, World};
 use crate::task::sequence::Sequence;
@@ -14,6 +14,7 @@ pub struct FitnessParams {
     weights: [f64; 3],
     shaping: Phase2Shaping,
     categorisation_span: CategorisationSpan,
+    trial_and_error_credit: TrialAndErrorCredit,
     push_along: f64,
     push_off: f64,
     opening_target: f64,
@@ -30,6 +31,8 @@ impl FitnessParams {
             weights: [f.phase1_weight, f.phase2_weight, f.categorisation_weight],
             shaping: Phase2Shaping::parse(&f.phase2_shaping).expect("validated config"),
             categorisation_span: CategorisationSpan::parse(&f.categorisation_span)
+                .expect("validated config"),
+            trial_and_error_credit: TrialAndErrorCredit::parse(&f.trial_and_error_b)
                 .expect("validated config"),
             push_along: f.push_point_along,
             push_off: f.push_point_off,
@@ -306,7 +309,11 @@ impl TrialScorer {
     pub fn finish(&self, seq: &Sequence) -> TrialScore {
         let t = &seq.trial;
         let outcome = t.outcome.expect("a finished trial");
-        let failed = matches!(outcome, Outcome::Crash | Outcome::TrialAndError);
+        let forfeits_b = match outcome {
+            Outcome::Crash => true,
+            Outcome::TrialAndError => self.p.trial_and_error_credit == TrialAndErrorCredit::Zero,
+            _ => false,
+        };
         let mut robots = [Components::default(); 2];
         for (i, r) in robots.iter_mut().enumerate() {
             r.a = if t.zone_done[i] {
@@ -318,7 +325,7 @@ impl TrialScorer {
             let Some(start) = t.phase_two_start else {
                 continue;
             };
-            r.b = if failed {
+            r.b = if forfeits_b {
                 0.0
             } else if self.reached_goal[i] {
                 1.0
