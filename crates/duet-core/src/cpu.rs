@@ -9,6 +9,8 @@
 
 use std::sync::OnceLock;
 
+use crate::lanes::LaneKernel;
+
 use crate::controller::{Action, Controller};
 use crate::rng::Stream;
 use crate::sim::sensors::Sensors;
@@ -117,6 +119,49 @@ fn avx512_available() -> bool {
     }
     #[cfg(not(target_arch = "x86_64"))]
     false
+}
+
+/// `kernel` run at the widest lanes this process uses ([`vector_path`]): eight lanes with
+/// AVX-512, four with AVX2, two (SSE2) in the portable copy; each compiled for its features.
+pub(crate) fn run_lanes<K: LaneKernel>(kernel: &K) -> K::Output {
+    #[cfg(target_arch = "x86_64")]
+    match vector_path() {
+        // SAFETY (both): the processor has what the copy is compiled for
+        VectorPath::Avx512 => return unsafe { lanes_avx512(kernel) },
+        VectorPath::Avx2 => return unsafe { lanes_avx2(kernel) },
+        VectorPath::Baseline => {}
+    }
+    kernel.run::<crate::lanes::F64x2>()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2,fma")]
+unsafe fn lanes_avx2<K: LaneKernel>(kernel: &K) -> K::Output {
+    kernel.run::<crate::lanes::F64x4>()
+}
+
+/// `kernel` at four lanes, or eight (two AVX registers to a value), compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn run_avx2_width<K: LaneKernel>(kernel: &K, eight: bool) -> K::Output {
+    assert!(avx2_available(), "four and eight lanes need AVX2");
+    #[target_feature(enable = "avx,avx2,fma")]
+    unsafe fn eight_lanes<K: LaneKernel>(kernel: &K) -> K::Output {
+        kernel.run::<crate::lanes::F64x8>()
+    }
+    // SAFETY: checked above
+    unsafe {
+        if eight {
+            eight_lanes(kernel)
+        } else {
+            lanes_avx2(kernel)
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2,fma,avx512f,avx512vl,avx512dq,avx512bw,avx512cd")]
+unsafe fn lanes_avx512<K: LaneKernel>(kernel: &K) -> K::Output {
+    kernel.run::<crate::lanes::F64x8>()
 }
 
 /// The per-cycle code of a copy of the loop, chosen by type. The vector copies are the

@@ -20,6 +20,7 @@ impl Lane for f64 {
 /// `select(c, a, b)` lane by lane, each lane computing both sides with the scalar's operations.
 pub trait Masked: Lane + Div<Output = Self> + Neg<Output = Self> {
     type Mask: Copy
+        + std::fmt::Debug
         + BitAnd<Output = Self::Mask>
         + BitOr<Output = Self::Mask>
         + Not<Output = Self::Mask>;
@@ -80,19 +81,103 @@ impl Masked for f64 {
     }
 }
 
+/// The lanes of the evaluation engine: each lane an independent evaluation, every operation
+/// the scalar's IEEE operation lane by lane. Lanes are read and written through slices of
+/// `WIDTH` values, and masks through bit sets (lane i at bit i), so that no closure runs
+/// inside a vector copy (ARCHITECTURE.md).
+pub trait Lanes: Masked + std::fmt::Debug + 'static {
+    const WIDTH: usize;
+    /// All lanes set.
+    const FULL: u32 = (1u32 << Self::WIDTH) - 1;
+    /// The first `WIDTH` values of `src`.
+    fn load(src: &[f64]) -> Self;
+    /// Writes the lanes into the first `WIDTH` places of `dst`.
+    fn store(self, dst: &mut [f64]);
+    /// Lane `i`.
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        let mut out = [0.0; 8];
+        self.store(&mut out);
+        out[i]
+    }
+    /// The lanes with lane `i` replaced by `x`.
+    #[inline(always)]
+    fn with_lane(self, i: usize, x: f64) -> Self {
+        let mut all = [0.0; 8];
+        self.store(&mut all);
+        all[i] = x;
+        Self::load(&all)
+    }
+    fn bits(mask: Self::Mask) -> u32;
+    fn from_bits(bits: u32) -> Self::Mask;
+    fn eq(self, o: Self) -> Self::Mask;
+    /// The crate's exponential ([`crate::controller::exp::exp`]) of each lane, same bits.
+    fn exp(self) -> Self;
+    /// 1 / (1 + e^-x), lane by lane as the scalar sigmoid computes it.
+    #[inline(always)]
+    fn sigmoid(self) -> Self {
+        let one = Self::splat(1.0);
+        one / (one + (-self).exp())
+    }
+    /// `if mask { yes } else { no }` for masks given as bit sets.
+    #[inline(always)]
+    fn pick(bits: u32, yes: Self, no: Self) -> Self {
+        Self::select(Self::from_bits(bits), yes, no)
+    }
+}
+
+/// Code that runs at any width: [`crate::cpu::run_lanes`] picks the widest the processor has
+/// and compiles `run` for it.
+pub trait LaneKernel {
+    type Output;
+    fn run<L: Lanes>(&self) -> Self::Output;
+}
+
+impl Lanes for f64 {
+    const WIDTH: usize = 1;
+    #[inline(always)]
+    fn load(src: &[f64]) -> Self {
+        src[0]
+    }
+    #[inline(always)]
+    fn store(self, dst: &mut [f64]) {
+        dst[0] = self;
+    }
+    #[inline(always)]
+    fn lane(self, _: usize) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn bits(mask: bool) -> u32 {
+        mask as u32
+    }
+    #[inline(always)]
+    fn from_bits(bits: u32) -> bool {
+        bits & 1 != 0
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> bool {
+        self == o
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        crate::controller::exp::exp(self)
+    }
+}
+
 #[cfg(not(target_arch = "x86_64"))]
 pub use plain::F64x2;
 #[cfg(target_arch = "x86_64")]
 pub use sse2::F64x2;
 
 #[cfg(target_arch = "x86_64")]
-pub use avx::F64x4;
+pub use avx::{F64x4, F64x8};
 #[cfg(all(not(target_arch = "x86_64"), test))]
 pub use plain4::F64x4;
 
 #[cfg(target_arch = "x86_64")]
 mod avx {
-    use super::{Lane, Masked};
+    use super::{Lane, Lanes, Masked};
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -201,6 +286,151 @@ mod avx {
         #[inline(always)]
         fn sqrt(self) -> Self {
             Self(unsafe { _mm256_sqrt_pd(self.0) })
+        }
+    }
+
+    impl Lanes for F64x4 {
+        const WIDTH: usize = 4;
+        #[inline(always)]
+        fn load(src: &[f64]) -> Self {
+            let src = &src[..4];
+            Self(unsafe { _mm256_loadu_pd(src.as_ptr()) })
+        }
+        #[inline(always)]
+        fn store(self, dst: &mut [f64]) {
+            let dst = &mut dst[..4];
+            unsafe { _mm256_storeu_pd(dst.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn bits(mask: Mask4) -> u32 {
+            unsafe { _mm256_movemask_pd(mask.0) as u32 }
+        }
+        #[inline(always)]
+        fn from_bits(bits: u32) -> Mask4 {
+            let lane = |k: u32| -(((bits >> k) & 1) as i64);
+            Mask4(unsafe {
+                _mm256_castsi256_pd(_mm256_set_epi64x(lane(3), lane(2), lane(1), lane(0)))
+            })
+        }
+        #[inline(always)]
+        fn eq(self, o: Self) -> Mask4 {
+            Mask4(unsafe { _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn exp(self) -> Self {
+            Self(unsafe { crate::controller::exp::avx2::exp_quad_checked(self.0) })
+        }
+    }
+
+    /// Eight f64 in two AVX registers: each operation is two of [`F64x4`]'s.
+    #[derive(Clone, Copy, Debug)]
+    pub struct F64x8([F64x4; 2]);
+
+    #[derive(Clone, Copy, Debug)]
+    pub struct Mask8([Mask4; 2]);
+
+    impl Lane for F64x8 {
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            Self([F64x4::splat(x); 2])
+        }
+    }
+
+    macro_rules! halves {
+        ($type:ident, $trait:ident, $method:ident) => {
+            impl $trait for $type {
+                type Output = Self;
+                #[inline(always)]
+                fn $method(self, o: Self) -> Self {
+                    Self([self.0[0].$method(o.0[0]), self.0[1].$method(o.0[1])])
+                }
+            }
+        };
+    }
+    halves!(F64x8, Add, add);
+    halves!(F64x8, Sub, sub);
+    halves!(F64x8, Mul, mul);
+    halves!(F64x8, Div, div);
+    halves!(Mask8, BitAnd, bitand);
+    halves!(Mask8, BitOr, bitor);
+
+    impl Neg for F64x8 {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            Self([-self.0[0], -self.0[1]])
+        }
+    }
+
+    impl Not for Mask8 {
+        type Output = Self;
+        #[inline(always)]
+        fn not(self) -> Self {
+            Self([!self.0[0], !self.0[1]])
+        }
+    }
+
+    macro_rules! compare {
+        ($($method:ident),*) => {$(
+            #[inline(always)]
+            fn $method(self, o: Self) -> Mask8 {
+                Mask8([self.0[0].$method(o.0[0]), self.0[1].$method(o.0[1])])
+            }
+        )*};
+    }
+
+    impl Masked for F64x8 {
+        type Mask = Mask8;
+        #[inline(always)]
+        fn every(value: bool) -> Mask8 {
+            Mask8([F64x4::every(value); 2])
+        }
+        #[inline(always)]
+        fn any(mask: Mask8) -> bool {
+            F64x4::any(mask.0[0] | mask.0[1])
+        }
+        compare!(lt, le, gt, ge);
+        #[inline(always)]
+        fn select(mask: Mask8, yes: Self, no: Self) -> Self {
+            Self([
+                F64x4::select(mask.0[0], yes.0[0], no.0[0]),
+                F64x4::select(mask.0[1], yes.0[1], no.0[1]),
+            ])
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Self([self.0[0].abs(), self.0[1].abs()])
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Self([self.0[0].sqrt(), self.0[1].sqrt()])
+        }
+    }
+
+    impl Lanes for F64x8 {
+        const WIDTH: usize = 8;
+        #[inline(always)]
+        fn load(src: &[f64]) -> Self {
+            Self([F64x4::load(&src[..4]), F64x4::load(&src[4..8])])
+        }
+        #[inline(always)]
+        fn store(self, dst: &mut [f64]) {
+            let (low, high) = dst[..8].split_at_mut(4);
+            self.0[0].store(low);
+            self.0[1].store(high);
+        }
+        #[inline(always)]
+        fn bits(mask: Mask8) -> u32 {
+            F64x4::bits(mask.0[0]) | (F64x4::bits(mask.0[1]) << 4)
+        }
+        #[inline(always)]
+        fn from_bits(bits: u32) -> Mask8 {
+            Mask8([F64x4::from_bits(bits & 15), F64x4::from_bits(bits >> 4)])
+        }
+        compare!(eq);
+        #[inline(always)]
+        fn exp(self) -> Self {
+            Self([self.0[0].exp(), self.0[1].exp()])
         }
     }
 }
@@ -326,9 +556,9 @@ mod plain4 {
 
 #[cfg(target_arch = "x86_64")]
 mod sse2 {
-    use super::Lane;
+    use super::{Lane, Lanes, Masked};
     use std::arch::x86_64::*;
-    use std::ops::{Add, Mul, Sub};
+    use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
     // SAFETY (every block below): SSE2 is part of every x86-64 processor.
 
@@ -378,6 +608,122 @@ mod sse2 {
         #[inline(always)]
         fn mul(self, o: Self) -> Self {
             Self(unsafe { _mm_mul_pd(self.0, o.0) })
+        }
+    }
+
+    impl Div for F64x2 {
+        type Output = Self;
+        #[inline(always)]
+        fn div(self, o: Self) -> Self {
+            Self(unsafe { _mm_div_pd(self.0, o.0) })
+        }
+    }
+
+    impl Neg for F64x2 {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            Self(unsafe { _mm_xor_pd(self.0, _mm_set1_pd(-0.0)) })
+        }
+    }
+
+    /// Two lanes of all-ones or all-zeros bits, as SSE2's comparisons leave them.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Mask2(__m128d);
+
+    impl BitAnd for Mask2 {
+        type Output = Self;
+        #[inline(always)]
+        fn bitand(self, o: Self) -> Self {
+            Self(unsafe { _mm_and_pd(self.0, o.0) })
+        }
+    }
+
+    impl BitOr for Mask2 {
+        type Output = Self;
+        #[inline(always)]
+        fn bitor(self, o: Self) -> Self {
+            Self(unsafe { _mm_or_pd(self.0, o.0) })
+        }
+    }
+
+    impl Not for Mask2 {
+        type Output = Self;
+        #[inline(always)]
+        fn not(self) -> Self {
+            Self(unsafe { _mm_xor_pd(self.0, _mm_castsi128_pd(_mm_set1_epi64x(-1))) })
+        }
+    }
+
+    impl Masked for F64x2 {
+        type Mask = Mask2;
+        #[inline(always)]
+        fn every(value: bool) -> Mask2 {
+            Mask2(unsafe { _mm_castsi128_pd(_mm_set1_epi64x(-(value as i64))) })
+        }
+        #[inline(always)]
+        fn any(mask: Mask2) -> bool {
+            unsafe { _mm_movemask_pd(mask.0) != 0 }
+        }
+        // SSE2's ordered predicates: false when either side is NaN, as Rust's operators
+        #[inline(always)]
+        fn lt(self, o: Self) -> Mask2 {
+            Mask2(unsafe { _mm_cmplt_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> Mask2 {
+            Mask2(unsafe { _mm_cmple_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> Mask2 {
+            Mask2(unsafe { _mm_cmpgt_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn ge(self, o: Self) -> Mask2 {
+            Mask2(unsafe { _mm_cmpge_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn select(mask: Mask2, yes: Self, no: Self) -> Self {
+            Self(unsafe { _mm_or_pd(_mm_and_pd(mask.0, yes.0), _mm_andnot_pd(mask.0, no.0)) })
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Self(unsafe { _mm_andnot_pd(_mm_set1_pd(-0.0), self.0) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Self(unsafe { _mm_sqrt_pd(self.0) })
+        }
+    }
+
+    impl Lanes for F64x2 {
+        const WIDTH: usize = 2;
+        #[inline(always)]
+        fn load(src: &[f64]) -> Self {
+            let src = &src[..2];
+            Self(unsafe { _mm_loadu_pd(src.as_ptr()) })
+        }
+        #[inline(always)]
+        fn store(self, dst: &mut [f64]) {
+            let dst = &mut dst[..2];
+            unsafe { _mm_storeu_pd(dst.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn bits(mask: Mask2) -> u32 {
+            unsafe { _mm_movemask_pd(mask.0) as u32 }
+        }
+        #[inline(always)]
+        fn from_bits(bits: u32) -> Mask2 {
+            let lane = |k: u32| -(((bits >> k) & 1) as i64);
+            Mask2(unsafe { _mm_castsi128_pd(_mm_set_epi64x(lane(1), lane(0))) })
+        }
+        #[inline(always)]
+        fn eq(self, o: Self) -> Mask2 {
+            Mask2(unsafe { _mm_cmpeq_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn exp(self) -> Self {
+            Self(unsafe { crate::controller::exp::sse2::exp_pair_checked(self.0) })
         }
     }
 }

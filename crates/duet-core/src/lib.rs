@@ -23,11 +23,12 @@
 pub mod config;
 pub mod controller;
 pub mod cpu;
+pub mod engine;
 pub mod error;
 pub mod evolution;
 pub mod ga;
 pub mod geometry;
-mod lanes;
+pub mod lanes;
 pub mod rng;
 pub mod sim;
 pub mod task;

@@ -4,7 +4,7 @@
 // the constants are written to the last digit of their source on purpose
 #![allow(clippy::excessive_precision)]
 
-use crate::lanes::{F64x2, Lane};
+use crate::lanes::{F64x2, Lane, Lanes};
 
 const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 /// pi/2 in two parts: the first has 33 significant bits, so n * PIO2_HI is exact for small n.
@@ -85,6 +85,29 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
     let (shifted, hi, lo) = reduce(x);
     by_quadrant(shifted, kernel_sin(hi, lo), kernel_cos(hi, lo))
+}
+
+/// [`sin_cos`] of every lane, with the same bits.
+#[inline(always)]
+pub(crate) fn sin_cos_lanes<L: Lanes>(x: L) -> (L, L) {
+    let mut angle = [0.0; 8];
+    x.store(&mut angle);
+    let (mut sin, mut cos) = ([0.0; 8], [0.0; 8]);
+    if L::bits(x.abs().le(L::splat(FAST_LIMIT))) == L::FULL {
+        let (shifted, hi, lo) = reduce(x);
+        let mut q = [0.0; 8];
+        shifted.store(&mut q);
+        kernel_sin(hi, lo).store(&mut sin);
+        kernel_cos(hi, lo).store(&mut cos);
+        for k in 0..L::WIDTH {
+            (sin[k], cos[k]) = by_quadrant(q[k], sin[k], cos[k]);
+        }
+    } else {
+        for k in 0..L::WIDTH {
+            (sin[k], cos[k]) = sin_cos(angle[k]);
+        }
+    }
+    (L::load(&sin), L::load(&cos))
 }
 
 /// [`sin_cos`] of two angles, with the same bits, both in one pair of lanes.

@@ -62,12 +62,12 @@ pub struct Door {
     /// A robot's centre within this distance of the axis touches the bar.
     pub touch_distance: f64,
     pub max_angle: f64,
-    min_lever: f64,
-    sweep_halvings: u32,
+    pub(crate) min_lever: f64,
+    pub(crate) sweep_halvings: u32,
     /// The two pushers' distances from the pivot must add up to this for the door to turn.
-    min_lever_sum: f64,
+    pub(crate) min_lever_sum: f64,
     /// Robot-bar contact friction coefficient.
-    friction: f64,
+    pub(crate) friction: f64,
 }
 
 impl Door {

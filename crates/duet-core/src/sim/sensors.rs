@@ -28,18 +28,18 @@ pub type Readings = [f64; READINGS];
 pub struct Sensors {
     /// Unit vectors of the IR directions relative to the heading; on x86-64, also the x and
     /// the y components of IR1..IR4 as lanes to load; and of the light sensors'.
-    ir_offsets: [Vec2; 5],
+    pub(crate) ir_offsets: [Vec2; 5],
     #[cfg(target_arch = "x86_64")]
-    ir_offsets_x4: [[f64; 4]; 2],
-    light_offsets: [Vec2; 2],
-    ir_range: f64,
-    light_range: f64,
-    ir_noise: f64,
-    light_noise: f64,
-    noisy: bool,
+    pub(crate) ir_offsets_x4: [[f64; 4]; 2],
+    pub(crate) light_offsets: [Vec2; 2],
+    pub(crate) ir_range: f64,
+    pub(crate) light_range: f64,
+    pub(crate) ir_noise: f64,
+    pub(crate) light_noise: f64,
+    pub(crate) noisy: bool,
     /// Noise added to every reading rather than multiplied into the non-zero ones.
-    additive: bool,
-    hear_own_voice: bool,
+    pub(crate) additive: bool,
+    pub(crate) hear_own_voice: bool,
 }
 
 impl Sensors {

@@ -15,15 +15,15 @@ pub type Wheels = [[f64; 2]; 2];
 
 /// Motion constants, derived once from the config.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Motion {
-    wheel_separation: f64,
-    max_wheel_speed: f64,
-    dt: f64,
-    motor_noise: f64,
-    position_noise: f64,
-    noisy: bool,
+pub(crate) struct Motion {
+    pub(crate) wheel_separation: f64,
+    pub(crate) max_wheel_speed: f64,
+    pub(crate) dt: f64,
+    pub(crate) motor_noise: f64,
+    pub(crate) position_noise: f64,
+    pub(crate) noisy: bool,
     /// Motor noise added (as a fraction of the wheels' full range) rather than multiplied.
-    additive_motor_noise: bool,
+    pub(crate) additive_motor_noise: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -31,7 +31,7 @@ pub struct World {
     pub arena: Arena,
     pub door: Door,
     pub sensors: Sensors,
-    motion: Motion,
+    pub(crate) motion: Motion,
     pub radius: f64,
     pub environment: Environment,
     pub phase: Phase,

@@ -4,24 +4,24 @@
 
 use crate::config::{CategorisationSpan, Config, Phase2Shaping, TrialAndErrorCredit};
 use crate::geometry::Vec2;
-use crate::sim::{Environment, Phase, Rotation, Side, World};
+use crate::sim::{Arena, Environment, Phase, Rotation, Side, World};
 use crate::task::sequence::Sequence;
-use crate::task::trial::Outcome;
+use crate::task::trial::{Outcome, TrialState};
 
 /// Constants of the fitness, derived once from the config.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FitnessParams {
-    weights: [f64; 3],
-    shaping: Phase2Shaping,
-    categorisation_span: CategorisationSpan,
-    trial_and_error_credit: TrialAndErrorCredit,
-    push_along: f64,
-    push_off: f64,
-    opening_target: f64,
-    press_cycles: u32,
-    zone_cycles: u32,
-    max_cycles: u32,
-    success_distance: f64,
+    pub(crate) weights: [f64; 3],
+    pub(crate) shaping: Phase2Shaping,
+    pub(crate) categorisation_span: CategorisationSpan,
+    pub(crate) trial_and_error_credit: TrialAndErrorCredit,
+    pub(crate) push_along: f64,
+    pub(crate) push_off: f64,
+    pub(crate) opening_target: f64,
+    pub(crate) press_cycles: u32,
+    pub(crate) zone_cycles: u32,
+    pub(crate) max_cycles: u32,
+    pub(crate) success_distance: f64,
 }
 
 impl FitnessParams {
@@ -96,28 +96,34 @@ pub fn goal_distance(p: Vec2, start: Side, radius: f64) -> f64 {
     }
 }
 
+/// Distance from `p` to the zone of `side`'s light, 0 on it.
+pub(crate) fn zone_gap(arena: &Arena, p: Vec2, side: Side) -> f64 {
+    let light = arena.lights[if side == Side::Lower { 0 } else { 1 }];
+    ((p - light).norm() - arena.zone_radius).max(0.0)
+}
+
 /// Accumulates, cycle by cycle, what the fitness of one trial needs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialScorer {
-    p: FitnessParams,
-    environment: Environment,
-    start_sides: [Side; 2],
-    zone_d0: [f64; 2],
-    zone_dmin: [f64; 2],
-    longest_stay: [u32; 2],
-    phase_two_d0: Option<[f64; 2]>,
-    phase_two_dmin: [f64; 2],
-    reached_goal: [bool; 2],
-    widest: f64,
-    beyond_g0: Option<[f64; 2]>,
-    beyond_gmin: [f64; 2],
-    phase_two_cycles: u32,
-    sc_correct: [u32; 2],
+    pub(crate) p: FitnessParams,
+    pub(crate) environment: Environment,
+    pub(crate) start_sides: [Side; 2],
+    pub(crate) zone_d0: [f64; 2],
+    pub(crate) zone_dmin: [f64; 2],
+    pub(crate) longest_stay: [u32; 2],
+    pub(crate) phase_two_d0: Option<[f64; 2]>,
+    pub(crate) phase_two_dmin: [f64; 2],
+    pub(crate) reached_goal: [bool; 2],
+    pub(crate) widest: f64,
+    pub(crate) beyond_g0: Option<[f64; 2]>,
+    pub(crate) beyond_gmin: [f64; 2],
+    pub(crate) phase_two_cycles: u32,
+    pub(crate) sc_correct: [u32; 2],
     /// Phase-2 cycles before each robot's Sc was first wrong (all of them while it never was).
-    sc_unbroken: [u32; 2],
+    pub(crate) sc_unbroken: [u32; 2],
     /// Current and longest unbroken press of each robot on the arm the rotation needs.
-    press_stay: [u32; 2],
-    longest_press: [u32; 2],
+    pub(crate) press_stay: [u32; 2],
+    pub(crate) longest_press: [u32; 2],
 }
 
 impl TrialScorer {
@@ -152,8 +158,7 @@ impl TrialScorer {
     }
 
     fn zone_distance(w: &World, side: Side, i: usize) -> f64 {
-        let light = w.arena.lights[if side == Side::Lower { 0 } else { 1 }];
-        ((w.poses[i].position - light).norm() - w.arena.zone_radius).max(0.0)
+        zone_gap(&w.arena, w.poses[i].position, side)
     }
 
     /// Where robot `i` should push: off its own side of the closed bar, facing the arm this
@@ -307,7 +312,11 @@ impl TrialScorer {
 
     /// The trial's score, once it has ended.
     pub fn finish(&self, seq: &Sequence) -> TrialScore {
-        let t = &seq.trial;
+        self.score(&seq.trial)
+    }
+
+    /// The score of the trial `t` describes, once it has ended.
+    pub(crate) fn score(&self, t: &TrialState) -> TrialScore {
         let outcome = t.outcome.expect("a finished trial");
         let forfeits_b = match outcome {
             Outcome::Crash => true,

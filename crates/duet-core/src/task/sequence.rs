@@ -14,7 +14,7 @@ use crate::task::trial::{Outcome, TrialRules, TrialState};
 
 /// Where random placement may put a robot: |x| <= x_max, y_min <= |y| <= y_max.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct PlacementRegion {
+pub(crate) struct PlacementRegion {
     x_max: f64,
     y_min: f64,
     y_max: f64,
@@ -44,11 +44,7 @@ impl Sequence {
     ) -> Self {
         let mut world = World::new(config, environment);
         let mut rng = Stream::new(key.with_trial(0));
-        let region = PlacementRegion {
-            x_max: config.trial.place_x_max,
-            y_min: config.trial.place_y_min,
-            y_max: config.trial.place_y_max,
-        };
+        let region = PlacementRegion::new(config);
         world.poses = region.draw(&mut rng);
         let trial = TrialState::begin(&mut world, start_phase);
         Self {
@@ -180,7 +176,15 @@ impl Sequence {
 
 impl PlacementRegion {
     /// One robot per side, which one where at random, headings uniform.
-    fn draw(&self, rng: &mut Stream) -> [Pose; 2] {
+    pub(crate) fn new(config: &Config) -> Self {
+        Self {
+            x_max: config.trial.place_x_max,
+            y_min: config.trial.place_y_min,
+            y_max: config.trial.place_y_max,
+        }
+    }
+
+    pub(crate) fn draw(&self, rng: &mut Stream) -> [Pose; 2] {
         let lower_first = rng.below(2) == 0;
         let mut pose = |sign: f64| {
             let x = rng.range(-self.x_max, self.x_max);

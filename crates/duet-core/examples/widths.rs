@@ -1,0 +1,83 @@
+//! Robot-cycles per second of one thread at each lane width, beside the loop of 0.2.6, on the
+//! bench population's evaluations of one generation, in alternating rounds:
+//! `cargo run --release --example widths -- [ROUNDS]`.
+
+use std::time::Instant;
+
+use duet_core::controller::{decode, genotypes_from_le_bytes, Network};
+use duet_core::engine::{evaluate_at, Job};
+use duet_core::rng::StreamKey;
+use duet_core::task::{evaluate_group, generation_order, Evaluation};
+use duet_core::Config;
+
+fn main() {
+    let rounds: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(5);
+    // `widths ROUNDS W` runs width W alone, for a profiler
+    let only: Option<usize> = std::env::args().nth(2).and_then(|a| a.parse().ok());
+    let config = Config::default();
+    let raw = include_bytes!("../../../python/acoustic_duet/data/bench_population.f64");
+    let population = genotypes_from_le_bytes(raw);
+    let order = generation_order(&config, 1, 1000);
+    let jobs: Vec<Job> = population
+        .iter()
+        .enumerate()
+        .map(|(i, g)| Job {
+            network: decode(g, &config.controller),
+            key: StreamKey::new(1, 1000, i as u64, 0),
+            order: &order,
+        })
+        .collect();
+    let cycles = |e: &[Evaluation]| -> u64 {
+        e.iter()
+            .flat_map(|e| &e.trials)
+            .map(|t| 2 * t.cycles as u64)
+            .sum()
+    };
+    let mut names = vec!["0.2.6 loop".to_string()];
+    names.extend(
+        duet_core::engine::WIDTHS
+            .iter()
+            .map(|w| format!("{w} lanes")),
+    );
+    let mut rates = vec![Vec::new(); names.len()];
+    if let Some(width) = only {
+        for _ in 0..rounds {
+            std::hint::black_box(evaluate_at(width, &config, &jobs));
+        }
+        return;
+    }
+    for _ in 0..rounds {
+        let start = Instant::now();
+        let old: Vec<Evaluation> = population
+            .iter()
+            .enumerate()
+            .map(|(i, g)| {
+                let net = Network::from_genotype(g, &config);
+                evaluate_group(
+                    &config,
+                    &mut [net, net],
+                    StreamKey::new(1, 1000, i as u64, 0),
+                    &order,
+                    None,
+                )
+            })
+            .collect();
+        rates[0].push(cycles(&old) as f64 / start.elapsed().as_secs_f64());
+        for (w, &width) in duet_core::engine::WIDTHS.iter().enumerate() {
+            let start = Instant::now();
+            let new = evaluate_at(width, &config, &jobs);
+            rates[w + 1].push(cycles(&new) as f64 / start.elapsed().as_secs_f64());
+            assert_eq!(new, old, "{width} lanes");
+        }
+    }
+    for (name, mut r) in names.into_iter().zip(rates) {
+        r.sort_by(f64::total_cmp);
+        println!(
+            "{name:>12}: {:.3e} robot-cycles/s (median of {rounds})",
+            r[r.len() / 2]
+        );
+    }
+}

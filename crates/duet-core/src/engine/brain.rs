@@ -1,0 +1,168 @@
+//! MC and MM of both robots, one evaluation per lane (paper §3, equations 1 and 2): each
+//! lane holds its own genotype's parameters, and both robots of a lane share them.
+
+use crate::controller::ctrnn::NEURONS;
+use crate::controller::reactive::{Reactive, INPUTS};
+use crate::controller::Decoded;
+use crate::lanes::Lanes;
+
+/// MC's parameters and both robots' potentials and firing.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Mc<L: Lanes> {
+    /// `weights[j][i]` = w_ji.
+    weights: [[L; NEURONS]; NEURONS],
+    /// dt / tau_i.
+    rate: [L; NEURONS],
+    bias: [L; NEURONS],
+    gain: L,
+    y: [[L; NEURONS]; 2],
+    /// sigma(y_j + beta_j) of the current potentials.
+    firing: [[L; NEURONS]; 2],
+}
+
+/// MM's parameters and what it fires at rest (see [`Reactive`]).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Mm<L: Lanes> {
+    weights: [[L; 2]; INPUTS],
+    bias: L,
+    gain: L,
+    at_zero: L,
+    /// Sc = 1's share of the motor potentials beyond the share at rest.
+    sc_change: [L; 2],
+    base: [L; 2],
+}
+
+impl<L: Lanes> Mc<L> {
+    pub fn new() -> Self {
+        let zero = L::splat(0.0);
+        Self {
+            weights: [[zero; NEURONS]; NEURONS],
+            rate: [zero; NEURONS],
+            bias: [zero; NEURONS],
+            gain: zero,
+            y: [[zero; NEURONS]; 2],
+            firing: [[zero; NEURONS]; 2],
+        }
+    }
+
+    /// Lane `k` takes a new network, its potentials at 0 (the start of an evaluation).
+    pub fn install(&mut self, k: usize, d: &Decoded, dt: f64) {
+        let p = &d.mc;
+        for j in 0..NEURONS {
+            for i in 0..NEURONS {
+                self.weights[j][i] = self.weights[j][i].with_lane(k, p.weights[j][i]);
+            }
+            self.rate[j] = self.rate[j].with_lane(k, dt / p.tau[j]);
+            self.bias[j] = self.bias[j].with_lane(k, p.bias[j]);
+        }
+        self.gain = self.gain.with_lane(k, p.gain);
+        for r in 0..2 {
+            for j in 0..NEURONS {
+                self.y[r][j] = self.y[r][j].with_lane(k, 0.0);
+            }
+            // as the scalar network's reset: the firing of potentials 0
+            self.firing[r] = self.firing_of(&self.y[r]);
+        }
+    }
+
+    #[inline(always)]
+    fn firing_of(&self, y: &[L; NEURONS]) -> [L; NEURONS] {
+        let mut f = *y;
+        for j in 0..NEURONS {
+            f[j] = (y[j] + self.bias[j]).sigmoid();
+        }
+        f
+    }
+
+    /// Robot `r`'s Euler step with floor `fs` and microphone `si`; the speaker and Sc of the
+    /// new potentials (sigma(x) >= 0.5 exactly when x >= 0).
+    #[inline(always)]
+    pub fn step(&mut self, r: usize, fs: L, si: L) -> (L::Mask, L::Mask) {
+        let zero = L::splat(0.0);
+        let y = &mut self.y[r];
+        let mut input = [zero; NEURONS];
+        input[0] = self.gain * fs;
+        input[1] = self.gain * si;
+        let mut drive = [zero; NEURONS];
+        for i in 0..NEURONS {
+            drive[i] = input[i] - y[i];
+        }
+        for j in 0..NEURONS {
+            let f = self.firing[r][j];
+            for i in 0..NEURONS {
+                drive[i] = drive[i] + self.weights[j][i] * f;
+            }
+        }
+        for i in 0..NEURONS {
+            y[i] = y[i] + self.rate[i] * drive[i];
+        }
+        let outputs = (
+            (y[4] + self.bias[4]).ge(zero),
+            (y[5] + self.bias[5]).ge(zero),
+        );
+        let y = *y;
+        self.firing[r] = self.firing_of(&y);
+        outputs
+    }
+}
+
+impl<L: Lanes> Mm<L> {
+    pub fn new() -> Self {
+        let zero = L::splat(0.0);
+        Self {
+            weights: [[zero; 2]; INPUTS],
+            bias: zero,
+            gain: zero,
+            at_zero: zero,
+            sc_change: [zero; 2],
+            base: [zero; 2],
+        }
+    }
+
+    pub fn install(&mut self, k: usize, d: &Decoded) {
+        let net = Reactive::new(d.mm);
+        let (at_zero, at_one, base) = net.at_rest();
+        let p = &d.mm;
+        for j in 0..INPUTS {
+            for m in 0..2 {
+                self.weights[j][m] = self.weights[j][m].with_lane(k, p.weights[j][m]);
+            }
+        }
+        let last = p.weights[INPUTS - 1];
+        for m in 0..2 {
+            self.sc_change[m] = self.sc_change[m].with_lane(k, last[m] * (at_one - at_zero));
+            self.base[m] = self.base[m].with_lane(k, base[m]);
+        }
+        self.bias = self.bias.with_lane(k, p.bias);
+        self.gain = self.gain.with_lane(k, p.gain);
+        self.at_zero = self.at_zero.with_lane(k, at_zero);
+    }
+
+    /// Wheel speeds (left, right) from IR1..IR5, AL1, AL2 and Sc. Only the inputs that are not
+    /// 0 in some lane cost a sigmoid; a lane whose input is 0 fires exactly `at_zero`, so its
+    /// change is exactly 0.
+    #[inline(always)]
+    pub fn wheels(&self, sensed: &[L], sc: L::Mask, max_speed: f64) -> [L; 2] {
+        let zero = L::splat(0.0);
+        let mut y = self.base;
+        for (k, &input) in sensed[..INPUTS - 1].iter().enumerate() {
+            if L::any(!input.eq(zero)) {
+                let change = (self.gain * input + self.bias).sigmoid() - self.at_zero;
+                for m in 0..2 {
+                    y[m] = y[m] + self.weights[k][m] * change;
+                }
+            }
+        }
+        let (twice, one, max) = (
+            L::splat(2.0 * max_speed),
+            L::splat(1.0),
+            L::splat(max_speed),
+        );
+        let mut wheels = y;
+        for m in 0..2 {
+            let y = L::select(sc, y[m] + self.sc_change[m], y[m]);
+            wheels[m] = twice * (one / (one + (-y).exp())) - max;
+        }
+        wheels
+    }
+}

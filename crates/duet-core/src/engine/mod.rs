@@ -1,0 +1,458 @@
+//! The evaluation engine: many evaluations in lock-step, one per lane of a vector of f64
+//! ([`Lanes`]: 1, 2, 4 or 8 of them). Each lane is an independent evaluation of one genotype
+//! with its own random streams, phase and outcome; a lane whose trial ends starts its next
+//! trial, and a lane whose evaluation ends takes the next one, so lanes never wait on each
+//! other. Every lane computes its evaluation with the operations of the scalar model in the
+//! same order, so the results do not depend on the width.
+
+mod body;
+mod brain;
+mod rules;
+
+use rayon::prelude::*;
+
+use crate::config::{Config, ScSource};
+use crate::controller::Decoded;
+use crate::lanes::{LaneKernel, Lanes};
+use crate::rng::{Stream, StreamKey};
+use crate::sim::sensors::Sensors;
+use crate::sim::sensors::{FS, IR1, SI};
+use crate::sim::{Door, Environment, Side};
+use crate::task::evaluation::{Evaluation, Intervention, TrialRecord};
+use crate::task::fitness::{zone_gap, FitnessParams};
+use crate::task::sequence::PlacementRegion;
+use crate::task::trial::{Outcome, TrialRules};
+use body::{Body, Fixed};
+use brain::{Mc, Mm};
+use rules::{Rules, Scores};
+
+/// One evaluation to run: a network, cloned into both robots, through `order`; trial k draws
+/// from `key.with_trial(k)`.
+#[derive(Debug, Clone)]
+pub struct Job<'a> {
+    pub network: Decoded,
+    pub key: StreamKey,
+    pub order: &'a [Environment],
+}
+
+/// What every lane shares: the model's constants and the intervention.
+struct Setup {
+    fixed: Fixed,
+    rules: TrialRules,
+    fitness: FitnessParams,
+    region: PlacementRegion,
+    dt: f64,
+    max_speed: f64,
+    network_source: ScSource,
+    config: crate::config::ControllerConfig,
+    intervention: Intervention,
+}
+
+impl Setup {
+    fn new(config: &Config, intervention: &Intervention) -> Self {
+        let world = crate::sim::World::new(config, Environment::E10);
+        Self {
+            fixed: Fixed {
+                arena: world.arena,
+                door: Door::new(config),
+                sensors: Sensors::new(config),
+                motion: world.motion,
+                radius: config.robot.radius,
+            },
+            rules: TrialRules::new(config),
+            fitness: FitnessParams::new(config),
+            region: PlacementRegion::new(config),
+            dt: config.trial.dt,
+            max_speed: config.robot.max_wheel_speed,
+            network_source: ScSource::parse(&config.controller.sc_source)
+                .expect("validated config"),
+            config: config.controller.clone(),
+            intervention: *intervention,
+        }
+    }
+}
+
+/// The evaluations of `jobs`, in their order, on the widest lanes this processor has; the
+/// results do not depend on the lanes nor on the number of threads.
+pub fn evaluate(config: &Config, jobs: &[Job], intervention: &Intervention) -> Vec<Evaluation> {
+    let setup = Setup::new(config, intervention);
+    let chunk = (jobs.len() / (4 * rayon::current_num_threads()).max(1)).max(8);
+    jobs.par_chunks(chunk)
+        .flat_map_iter(|part| {
+            crate::cpu::run_lanes(&Batch {
+                setup: &setup,
+                jobs: part,
+            })
+        })
+        .collect()
+}
+
+/// The lane widths this processor can run, narrowest first.
+pub const WIDTHS: [usize; 4] = [1, 2, 4, 8];
+
+/// [`evaluate`] at a given width on one thread, to compare widths (4 and 8 need AVX2, else
+/// they run two lanes).
+pub fn evaluate_at(width: usize, config: &Config, jobs: &[Job]) -> Vec<Evaluation> {
+    let setup = Setup::new(config, &Intervention::NONE);
+    let batch = Batch {
+        setup: &setup,
+        jobs,
+    };
+    match width {
+        1 => batch.run::<f64>(),
+        #[cfg(target_arch = "x86_64")]
+        4 if crate::cpu::avx2_available() => crate::cpu::run_avx2_width(&batch, false),
+        #[cfg(target_arch = "x86_64")]
+        8 if crate::cpu::avx2_available() => crate::cpu::run_avx2_width(&batch, true),
+        _ => batch.run::<crate::lanes::F64x2>(),
+    }
+}
+
+/// Jobs for one run of the engine.
+pub(crate) struct Batch<'s, 'j> {
+    setup: &'s Setup,
+    jobs: &'j [Job<'j>],
+}
+
+impl LaneKernel for Batch<'_, '_> {
+    type Output = Vec<Evaluation>;
+    #[inline(always)]
+    fn run<L: Lanes>(&self) -> Vec<Evaluation> {
+        Engine::<L>::new(self.setup).run(self.jobs)
+    }
+}
+
+/// The bookkeeping of one lane, kept in scalars.
+#[derive(Debug, Clone)]
+struct Slot {
+    job: usize,
+    trial: usize,
+    records: Vec<TrialRecord>,
+    environment: Environment,
+    oracle_trials: usize,
+}
+
+struct Engine<'s, L: Lanes> {
+    s: &'s Setup,
+    mc: Mc<L>,
+    mm: Mm<L>,
+    body: Body<L>,
+    rules: Rules<L>,
+    scores: Scores<L>,
+    streams: Vec<Stream>,
+    slots: Vec<Option<Slot>>,
+    deaf: [u32; 2],
+    mute: [u32; 2],
+    /// Lanes whose Sc is not MC's, and what it is there: a fixed value, or the category in
+    /// phase 2 only.
+    clamped: u32,
+    clamp_value: u32,
+    clamp_in_phase_two: u32,
+    /// How each lane's trial ended at the last cycle.
+    last: rules::Outcomes,
+}
+
+impl<'s, L: Lanes> Engine<'s, L> {
+    fn new(s: &'s Setup) -> Self {
+        Self {
+            s,
+            mc: Mc::new(),
+            mm: Mm::new(),
+            body: Body::new(),
+            rules: Rules::new(),
+            scores: Scores::new(),
+            streams: (0..L::WIDTH)
+                .map(|_| Stream::new(StreamKey::default()))
+                .collect(),
+            slots: vec![None; L::WIDTH],
+            deaf: [0; 2],
+            mute: [0; 2],
+            clamped: 0,
+            clamp_value: 0,
+            clamp_in_phase_two: 0,
+            last: rules::Outcomes::default(),
+        }
+    }
+
+    /// One cycle of every lane (sense, MC, MM, move, the rules, the scores); returns the lanes
+    /// whose trial ended.
+    #[inline(always)]
+    fn cycle(&mut self) -> u32 {
+        let f = &self.s.fixed;
+        let zero = L::splat(0.0);
+        let mut r = [
+            self.body.read(f, 0, &mut self.streams),
+            self.body.read(f, 1, &mut self.streams),
+        ];
+        for (readings, &deaf) in r.iter_mut().zip(&self.deaf) {
+            if deaf != 0 {
+                readings[SI] = L::pick(deaf, zero, readings[SI]);
+            }
+        }
+        let during_two = self.body.phase_two;
+        let clamp = (self.clamped != 0).then(|| {
+            let in_two =
+                L::from_bits(self.clamp_in_phase_two) & during_two & self.scores.category();
+            (
+                L::from_bits(self.clamped),
+                L::from_bits(self.clamp_value) | in_two,
+            )
+        });
+        let mut sc = [L::every(false); 2];
+        let mut speakers = sc;
+        for i in 0..2 {
+            let (speaker, own) = self.mc.step(i, r[i][FS], r[i][SI]);
+            sc[i] = match clamp {
+                Some((on, value)) => (on & value) | (!on & own),
+                None => own,
+            };
+            speakers[i] = speaker & !L::from_bits(self.mute[i]);
+        }
+        let wheels = [
+            self.mm.wheels(&r[0][IR1..], sc[0], self.s.max_speed),
+            self.mm.wheels(&r[1][IR1..], sc[1], self.s.max_speed),
+        ];
+        self.body.step(f, wheels, speakers, &mut self.streams);
+        self.last = self.rules.after_step(f, &self.s.rules, &mut self.body);
+        self.scores
+            .after_cycle(&self.s.fitness, f, &self.body, &self.rules, during_two, sc);
+        self.last.any()
+    }
+
+    #[inline(always)]
+    fn run(mut self, jobs: &[Job]) -> Vec<Evaluation> {
+        let mut results: Vec<Option<Evaluation>> = vec![None; jobs.len()];
+        let mut next = 0;
+        for k in 0..L::WIDTH {
+            self.start_job(k, jobs, &mut next, &mut results);
+        }
+        let mut active = self.active();
+        while active != 0 {
+            let ended = self.cycle() & active;
+            if ended != 0 {
+                for k in 0..L::WIDTH {
+                    if ended >> k & 1 != 0 {
+                        self.end_trial(k, jobs, &mut next, &mut results);
+                    }
+                }
+                active = self.active();
+            }
+        }
+        results
+            .into_iter()
+            .map(|e| e.expect("every job run"))
+            .collect()
+    }
+
+    fn active(&self) -> u32 {
+        let mut bits = 0;
+        for (k, s) in self.slots.iter().enumerate() {
+            bits |= (s.is_some() as u32) << k;
+        }
+        bits
+    }
+
+    /// Lane `k` takes the next job with trials, if any is left.
+    fn start_job(
+        &mut self,
+        k: usize,
+        jobs: &[Job],
+        next: &mut usize,
+        results: &mut [Option<Evaluation>],
+    ) {
+        self.slots[k] = None;
+        while *next < jobs.len() {
+            let j = *next;
+            *next += 1;
+            let job = &jobs[j];
+            if job.order.is_empty() {
+                results[j] = Some(Evaluation {
+                    fitness: 0.0,
+                    trials: Vec::new(),
+                });
+                continue;
+            }
+            self.mc.install(k, &job.network, self.s.dt);
+            self.mm.install(k, &job.network);
+            self.body.silence(k);
+            self.slots[k] = Some(Slot {
+                job: j,
+                trial: 0,
+                records: Vec::with_capacity(job.order.len()),
+                environment: job.order[0],
+                oracle_trials: self
+                    .s
+                    .config
+                    .oracle_trials(job.key.generation, job.order.len()),
+            });
+            self.begin_trial(k, job, true);
+            return;
+        }
+    }
+
+    /// Lane `k` begins its slot's current trial, the robots placed at random when `place`.
+    fn begin_trial(&mut self, k: usize, job: &Job, place: bool) {
+        let slot = self.slots[k].as_mut().expect("a lane with a job");
+        let env = job.order[slot.trial];
+        slot.environment = env;
+        self.streams[k] = Stream::new(job.key.with_trial(slot.trial as u64));
+        let poses = place.then(|| self.s.region.draw(&mut self.streams[k]));
+        self.body.begin_trial(k, env, poses);
+        let at = [0, 1].map(|i| self.body.pose(i, k));
+        let sides = at.map(Side::of);
+        self.rules.begin(k, sides);
+        let arena = &self.s.fixed.arena;
+        self.scores
+            .begin(k, env, [0, 1].map(|i| zone_gap(arena, at[i], sides[i])));
+        let bit = 1u32 << k;
+        let iv = &self.s.intervention;
+        for i in 0..2 {
+            let side = (sides[i] == Side::Upper) as usize;
+            self.deaf[i] = self.deaf[i] & !bit | (iv.deaf[side] as u32) << k;
+            self.mute[i] = self.mute[i] & !bit | (iv.mute[side] as u32) << k;
+        }
+        let source = if slot.trial < slot.oracle_trials {
+            ScSource::Oracle
+        } else {
+            self.s.network_source
+        };
+        let category = env.rotation() == crate::sim::Rotation::Anticlockwise;
+        let (clamped, value, in_two) = match (iv.clamp_sc, source) {
+            (Some(c), _) => (true, c, false),
+            (None, ScSource::Oracle) => (true, category, false),
+            (None, ScSource::OraclePhase2) => (true, false, true),
+            (None, ScSource::Network) => (false, false, false),
+        };
+        let set = |bits: &mut u32, on: bool| *bits = *bits & !bit | (on as u32) << k;
+        set(&mut self.clamped, clamped);
+        set(&mut self.clamp_value, value);
+        set(&mut self.clamp_in_phase_two, in_two);
+    }
+
+    /// Records lane `k`'s trial and starts what comes next.
+    fn end_trial(
+        &mut self,
+        k: usize,
+        jobs: &[Job],
+        next: &mut usize,
+        results: &mut [Option<Evaluation>],
+    ) {
+        let outcome = self.outcomes_of(k);
+        let started_two = L::bits(self.body.phase_two) >> k & 1 != 0;
+        let state = self.rules.state(k, outcome, started_two);
+        let scorer = self.scores.scorer(k, self.s.fitness, &state, started_two);
+        let (phase_two_cycles, sc_correct) = self.scores.phase_two_counts(k);
+        let slot = self.slots[k].as_mut().expect("a lane with a job");
+        slot.records.push(TrialRecord {
+            environment: slot.environment,
+            outcome,
+            cycles: state.cycle,
+            score: scorer.score(&state),
+            start_sides: state.start_sides,
+            phase_two_cycles,
+            sc_correct,
+        });
+        slot.trial += 1;
+        let job = &jobs[slot.job];
+        if slot.trial < job.order.len() {
+            self.begin_trial(k, job, outcome != Outcome::Success);
+            return;
+        }
+        let slot = self.slots[k].take().expect("a lane with a job");
+        let trials = slot.records;
+        let fitness = trials.iter().map(|t| t.score.f).sum::<f64>() / trials.len() as f64;
+        results[slot.job] = Some(Evaluation { fitness, trials });
+        self.start_job(k, jobs, next, results);
+    }
+
+    fn outcomes_of(&self, k: usize) -> Outcome {
+        self.last.of(k).expect("an ended lane")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::{decode, Genotype, Network};
+    use crate::task::evaluation::{evaluate_group_with, generation_order, tests::evolved};
+
+    /// Every number of an evaluation, as bits.
+    fn bits(e: &Evaluation) -> Vec<u64> {
+        let mut out = vec![e.fitness.to_bits()];
+        for t in &e.trials {
+            out.extend([t.cycles as u64, t.outcome as u64, t.phase_two_cycles as u64]);
+            out.extend(t.sc_correct.map(u64::from));
+            out.push(t.score.f.to_bits());
+            for r in t.score.robots {
+                out.extend([r.a, r.b, r.c].map(f64::to_bits));
+            }
+        }
+        out
+    }
+
+    fn scalar(
+        config: &Config,
+        g: &Genotype,
+        key: StreamKey,
+        order: &[Environment],
+        iv: &Intervention,
+    ) -> Evaluation {
+        let net = Network::from_genotype(g, config);
+        evaluate_group_with(config, &mut [net, net], key, order, iv, None)
+    }
+
+    struct At<'a>(&'a Setup, &'a [Job<'a>]);
+
+    impl LaneKernel for At<'_> {
+        type Output = Vec<Evaluation>;
+        fn run<L: Lanes>(&self) -> Vec<Evaluation> {
+            Engine::<L>::new(self.0).run(self.1)
+        }
+    }
+
+    fn check(
+        config: &Config,
+        genotypes: &[Genotype],
+        iv: &Intervention,
+        orders: &[Vec<Environment>],
+    ) {
+        let jobs: Vec<Job> = genotypes
+            .iter()
+            .enumerate()
+            .map(|(i, g)| Job {
+                network: decode(g, &config.controller),
+                key: StreamKey::new(3, 7, i as u64, 0),
+                order: &orders[i % orders.len()],
+            })
+            .collect();
+        let expected: Vec<Vec<u64>> = jobs
+            .iter()
+            .zip(genotypes)
+            .map(|(j, g)| bits(&scalar(config, g, j.key, j.order, iv)))
+            .collect();
+        let setup = Setup::new(config, iv);
+        let at = At(&setup, &jobs);
+        let widths: Vec<(usize, Vec<Evaluation>)> = {
+            let mut w = vec![(1, at.run::<f64>()), (2, at.run::<crate::lanes::F64x2>())];
+            #[cfg(target_arch = "x86_64")]
+            if crate::cpu::avx2_available() {
+                w.push((4, at.run::<crate::lanes::F64x4>()));
+                w.push((8, at.run::<crate::lanes::F64x8>()));
+            }
+            w
+        };
+        for (width, got) in widths {
+            for (n, (e, want)) in got.iter().zip(&expected).enumerate() {
+                assert_eq!(&bits(e), want, "job {n} at width {width}");
+            }
+        }
+    }
+
+    #[test]
+    fn every_width_gives_the_bits_of_the_scalar_evaluation() {
+        let config = Config::default();
+        let genotypes = evolved(24);
+        let order = generation_order(&config, 3, 7);
+        check(&config, &genotypes, &Intervention::NONE, &[order]);
+    }
+}

@@ -1,0 +1,499 @@
+//! The trial rules (MODEL 5) and the fitness accumulators (MODEL 6) of one evaluation per
+//! lane, cycle by cycle; a trial's score is worked out by the scalar [`TrialScorer`] from the
+//! lane's accumulators when it ends.
+
+use super::body::{Body, Fixed};
+use crate::config::Phase2Shaping;
+use crate::lanes::Lanes;
+use crate::sim::Environment;
+use crate::sim::Side;
+use crate::task::fitness::{FitnessParams, TrialScorer};
+use crate::task::trial::{Outcome, TrialRules, TrialState};
+
+/// What each lane's trial has done so far (`TrialState`), counts as exact f64.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Rules<L: Lanes> {
+    pub cycle: L,
+    pub start_lower: [L::Mask; 2],
+    pub zone_stay: [L; 2],
+    pub zone_done: [L::Mask; 2],
+    west: [L::Mask; 2],
+    east: [L::Mask; 2],
+    pub phase_two_start: L,
+}
+
+/// Each lane's outcome this cycle, as bit sets.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Outcomes {
+    pub crash: u32,
+    pub trial_and_error: u32,
+    pub success: u32,
+    pub timeout: u32,
+}
+
+impl Outcomes {
+    pub fn any(&self) -> u32 {
+        self.crash | self.trial_and_error | self.success | self.timeout
+    }
+
+    pub fn of(&self, k: usize) -> Option<Outcome> {
+        let bit = |b: u32| b >> k & 1 != 0;
+        if bit(self.crash) {
+            Some(Outcome::Crash)
+        } else if bit(self.trial_and_error) {
+            Some(Outcome::TrialAndError)
+        } else if bit(self.success) {
+            Some(Outcome::Success)
+        } else if bit(self.timeout) {
+            Some(Outcome::Timeout)
+        } else {
+            None
+        }
+    }
+}
+
+#[inline(always)]
+fn norm<L: Lanes>(x: L, y: L) -> L {
+    (x * x + y * y).sqrt()
+}
+
+#[inline(always)]
+fn xor<
+    M: Copy + std::ops::BitAnd<Output = M> + std::ops::BitOr<Output = M> + std::ops::Not<Output = M>,
+>(
+    a: M,
+    b: M,
+) -> M {
+    (a & !b) | (!a & b)
+}
+
+#[inline(always)]
+fn max<L: Lanes>(a: L, b: L) -> L {
+    L::select(a.gt(b), a, b)
+}
+
+impl<L: Lanes> Rules<L> {
+    pub fn new() -> Self {
+        let zero = L::splat(0.0);
+        let none = L::every(false);
+        Self {
+            cycle: zero,
+            start_lower: [none; 2],
+            zone_stay: [zero; 2],
+            zone_done: [none; 2],
+            west: [none; 2],
+            east: [none; 2],
+            phase_two_start: zero,
+        }
+    }
+
+    /// Lane `k` begins a trial in phase 1 with the robots starting on `sides`.
+    pub fn begin(&mut self, k: usize, sides: [Side; 2]) {
+        let lane = L::from_bits(1 << k);
+        let zero = L::splat(0.0);
+        self.cycle = L::select(lane, zero, self.cycle);
+        for i in 0..2 {
+            let lower = L::every(sides[i] == Side::Lower);
+            self.start_lower[i] = (lane & lower) | (!lane & self.start_lower[i]);
+            self.zone_stay[i] = L::select(lane, zero, self.zone_stay[i]);
+            self.zone_done[i] = !lane & self.zone_done[i];
+            self.west[i] = !lane & self.west[i];
+            self.east[i] = !lane & self.east[i];
+        }
+    }
+
+    /// Lane `k`'s state as the scalar rules hold it, for the trial's score.
+    pub fn state(&self, k: usize, outcome: Outcome, body_phase_two: bool) -> TrialState {
+        let lane = |m: L::Mask| L::bits(m) >> k & 1 != 0;
+        TrialState {
+            cycle: self.cycle.lane(k) as u32,
+            start_sides: self
+                .start_lower
+                .map(|m| if lane(m) { Side::Lower } else { Side::Upper }),
+            zone_stay: self.zone_stay.map(|s| s.lane(k) as u32),
+            zone_done: self.zone_done.map(lane),
+            arms_touched: [0, 1]
+                .map(|i| lane(self.west[i]) as u8 | (lane(self.east[i]) as u8) << 1),
+            phase_two_start: body_phase_two.then(|| self.phase_two_start.lane(k) as u32),
+            outcome: Some(outcome),
+        }
+    }
+
+    /// The rules applied to the world after a step (`TrialState::after_step`).
+    #[inline(always)]
+    pub fn after_step(&mut self, f: &Fixed, rules: &TrialRules, body: &mut Body<L>) -> Outcomes {
+        let k = L::splat;
+        let zero = k(0.0);
+        self.cycle = self.cycle + k(1.0);
+        let limit = k(f.radius + 1e-9);
+        let (hw, hl) = (k(f.arena.half_width), k(f.arena.half_length));
+        let mut crash = L::every(false);
+        for i in 0..2 {
+            crash = crash | (hw - body.x[i].abs()).le(limit) | (hl - body.y[i].abs()).le(limit);
+        }
+        let in_two = body.phase_two & !crash;
+        let mut both = L::every(false);
+        if L::any(in_two) {
+            for i in 0..2 {
+                let (west, east) = if rules.count_presses {
+                    let p = &body.pressed[i];
+                    let east = p.along.gt(zero);
+                    (p.on & !east, p.on & east)
+                } else {
+                    touching(f, body, i)
+                };
+                self.west[i] = self.west[i] | (in_two & west);
+                self.east[i] = self.east[i] | (in_two & east);
+                both = both | (self.west[i] & self.east[i]);
+            }
+        }
+        let trial_and_error = in_two & both;
+        let l3 = f.arena.lights[2];
+        let going = !crash & !trial_and_error;
+        let mut success = going;
+        for i in 0..2 {
+            let lower = body.y[i].lt(zero);
+            success = success
+                & xor(lower, self.start_lower[i])
+                & norm(body.x[i] - k(l3.x), body.y[i] - k(l3.y)).ge(k(rules.success_distance));
+        }
+        let rest = going & !success;
+        let zones = rest & !body.phase_two;
+        if L::any(zones) {
+            for i in 0..2 {
+                let on_zone = body.floor(f, i).gt(zero);
+                let stay = L::select(on_zone, self.zone_stay[i] + k(1.0), zero);
+                self.zone_stay[i] = L::select(zones, stay, self.zone_stay[i]);
+                self.zone_done[i] =
+                    self.zone_done[i] | (zones & self.zone_stay[i].ge(k(rules.zone_cycles as f64)));
+            }
+            let switch = zones & self.zone_done[0] & self.zone_done[1];
+            body.phase_two = body.phase_two | switch;
+            self.phase_two_start = L::select(switch, self.cycle, self.phase_two_start);
+        }
+        let timeout = rest & self.cycle.ge(k(rules.max_cycles as f64));
+        Outcomes {
+            crash: L::bits(crash),
+            trial_and_error: L::bits(trial_and_error),
+            success: L::bits(success),
+            timeout: L::bits(timeout),
+        }
+    }
+}
+
+/// The arms robot `i` touches (`Door::touching_arm`): west, east.
+#[inline(always)]
+fn touching<L: Lanes>(f: &Fixed, body: &Body<L>, i: usize) -> (L::Mask, L::Mask) {
+    let k = L::splat;
+    let door = &f.door;
+    let (x, y) = (body.x[i], body.y[i]);
+    let [ax, ay] = body.axis;
+    let apart = (x * -ay + y * ax).abs().gt(k(door.touch_distance + 1e-6));
+    let s = {
+        let s = x * ax + y * ay;
+        let h = k(door.half_length);
+        let below = L::select(h.lt(s), h, s);
+        L::select((-h).gt(below), -h, below)
+    };
+    let touch = !apart & !norm(x - ax * s, y - ay * s).gt(k(door.touch_distance));
+    (touch & s.lt(k(0.0)), touch & s.gt(k(0.0)))
+}
+
+/// The fitness accumulators of each lane's trial (`TrialScorer`), counts as exact f64.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Scores<L: Lanes> {
+    zone_d0: [L; 2],
+    zone_dmin: [L; 2],
+    longest_stay: [L; 2],
+    phase_two_d0: [L; 2],
+    phase_two_dmin: [L; 2],
+    reached_goal: [L::Mask; 2],
+    widest: L,
+    beyond: L::Mask,
+    beyond_g0: [L; 2],
+    beyond_gmin: [L; 2],
+    phase_two_cycles: L,
+    sc_correct: [L; 2],
+    sc_unbroken: [L; 2],
+    press_stay: [L; 2],
+    longest_press: [L; 2],
+    /// Where Sc = 1 is right (the anticlockwise environments).
+    category: L::Mask,
+    environments: [Environment; 8],
+}
+
+impl<L: Lanes> Scores<L> {
+    pub fn new() -> Self {
+        let zero = L::splat(0.0);
+        let none = L::every(false);
+        Self {
+            zone_d0: [zero; 2],
+            zone_dmin: [zero; 2],
+            longest_stay: [zero; 2],
+            phase_two_d0: [zero; 2],
+            phase_two_dmin: [zero; 2],
+            reached_goal: [none; 2],
+            widest: zero,
+            beyond: none,
+            beyond_g0: [zero; 2],
+            beyond_gmin: [zero; 2],
+            phase_two_cycles: zero,
+            sc_correct: [zero; 2],
+            sc_unbroken: [zero; 2],
+            press_stay: [zero; 2],
+            longest_press: [zero; 2],
+            category: none,
+            environments: [Environment::E10; 8],
+        }
+    }
+
+    /// Lane `k` begins scoring a trial in `env` (`TrialScorer::begin`, phase 1).
+    pub fn begin(&mut self, k: usize, env: Environment, zone_d0: [f64; 2]) {
+        let lane = L::from_bits(1 << k);
+        let zero = L::splat(0.0);
+        let clear = |v: &mut L| *v = L::select(lane, zero, *v);
+        for i in 0..2 {
+            self.zone_d0[i] = self.zone_d0[i].with_lane(k, zone_d0[i]);
+            self.zone_dmin[i] = self.zone_dmin[i].with_lane(k, zone_d0[i]);
+            for v in [
+                &mut self.longest_stay[i],
+                &mut self.phase_two_d0[i],
+                &mut self.phase_two_dmin[i],
+                &mut self.beyond_g0[i],
+                &mut self.beyond_gmin[i],
+                &mut self.sc_correct[i],
+                &mut self.sc_unbroken[i],
+                &mut self.press_stay[i],
+                &mut self.longest_press[i],
+            ] {
+                clear(v);
+            }
+            self.reached_goal[i] = !lane & self.reached_goal[i];
+        }
+        clear(&mut self.widest);
+        clear(&mut self.phase_two_cycles);
+        self.beyond = !lane & self.beyond;
+        let anticlockwise = L::every(env.rotation() == crate::sim::Rotation::Anticlockwise);
+        self.category = (lane & anticlockwise) | (!lane & self.category);
+        self.environments[k] = env;
+    }
+
+    /// Sc = 1 is right, per lane.
+    pub fn category(&self) -> L::Mask {
+        self.category
+    }
+
+    /// Lane `k`'s accumulators as the scalar scorer holds them.
+    pub fn scorer(
+        &self,
+        k: usize,
+        p: FitnessParams,
+        t: &TrialState,
+        started_two: bool,
+    ) -> TrialScorer {
+        let lane = |m: L::Mask| L::bits(m) >> k & 1 != 0;
+        let counts = |v: [L; 2]| v.map(|v| v.lane(k) as u32);
+        let values = |v: [L; 2]| v.map(|v| v.lane(k));
+        let beyond = lane(self.beyond);
+        TrialScorer {
+            p,
+            environment: self.environments[k],
+            start_sides: t.start_sides,
+            zone_d0: values(self.zone_d0),
+            zone_dmin: values(self.zone_dmin),
+            longest_stay: counts(self.longest_stay),
+            phase_two_d0: started_two.then(|| values(self.phase_two_d0)),
+            phase_two_dmin: values(self.phase_two_dmin),
+            reached_goal: self.reached_goal.map(lane),
+            widest: self.widest.lane(k),
+            beyond_g0: beyond.then(|| values(self.beyond_g0)),
+            beyond_gmin: values(self.beyond_gmin),
+            phase_two_cycles: self.phase_two_cycles.lane(k) as u32,
+            sc_correct: counts(self.sc_correct),
+            sc_unbroken: counts(self.sc_unbroken),
+            press_stay: counts(self.press_stay),
+            longest_press: counts(self.longest_press),
+        }
+    }
+
+    /// Goal distance of robot `i` (`fitness::goal_distance`).
+    #[inline(always)]
+    fn goal(p: &FitnessParams, body: &Body<L>, rules: &Rules<L>, i: usize) -> L {
+        let k = L::splat;
+        let zero = k(0.0);
+        let radius = p.success_distance;
+        let sign = L::select(rules.start_lower[i], k(1.0), k(-1.0));
+        let (qx, qy) = (body.x[i], body.y[i] * sign);
+        let across = max(k(radius) - norm(qx, qy), zero);
+        let negative_x = qx.lt(zero) | (qx.eq(zero) & (k(1.0) / qx).lt(zero));
+        let corner = L::select(negative_x, k(-radius), k(radius));
+        let beside = norm(qx - corner, qy - zero);
+        L::select(
+            qy.ge(zero),
+            across,
+            L::select(qx.abs().ge(k(radius)), -qy, beside),
+        )
+    }
+
+    #[inline(always)]
+    fn push_point(&self, p: &FitnessParams, rules: &Rules<L>, i: usize) -> [L; 2] {
+        let k = L::splat;
+        let side = L::select(rules.start_lower[i], k(-1.0), k(1.0));
+        let along = L::select(self.category, k(-p.push_along), k(p.push_along));
+        [along * side, k(p.push_off) * side]
+    }
+
+    #[inline(always)]
+    fn approach(
+        &self,
+        p: &FitnessParams,
+        f: &Fixed,
+        body: &Body<L>,
+        rules: &Rules<L>,
+        i: usize,
+    ) -> L {
+        let k = L::splat;
+        let (x, y) = (body.x[i], body.y[i]);
+        match p.shaping {
+            Phase2Shaping::PushPoint | Phase2Shaping::PressCredit => {
+                let [px, py] = self.push_point(p, rules, i);
+                norm(x - px, y - py)
+            }
+            Phase2Shaping::Door => {
+                let [ax, ay] = body.axis;
+                let h = k(f.door.half_length);
+                let s = x * ax + y * ay;
+                let below = L::select(h.lt(s), h, s);
+                let s = L::select((-h).gt(below), -h, below);
+                max(norm(x - ax * s, y - ay * s) - k(f.door.clearance), k(0.0))
+            }
+            Phase2Shaping::GoalDistance => Self::goal(p, body, rules, i),
+        }
+    }
+
+    /// After each cycle (`TrialScorer::after_cycle`): `during_two` is the phase the robots
+    /// acted in, `sc` their Sc.
+    #[inline(always)]
+    pub fn after_cycle(
+        &mut self,
+        p: &FitnessParams,
+        f: &Fixed,
+        body: &Body<L>,
+        rules: &Rules<L>,
+        during_two: L::Mask,
+        sc: [L::Mask; 2],
+    ) {
+        let k = L::splat;
+        let zero = k(0.0);
+        let during_one = !during_two;
+        if L::any(during_one) {
+            let [l1, l2, _] = f.arena.lights;
+            let zr = f.arena.zone_radius;
+            for i in 0..2 {
+                let lower = rules.start_lower[i];
+                let (lx, ly) = (
+                    L::select(lower, k(l1.x), k(l2.x)),
+                    L::select(lower, k(l1.y), k(l2.y)),
+                );
+                let (dx, dy) = (body.x[i] - lx, body.y[i] - ly);
+                let reach = self.zone_dmin[i] + k(zr);
+                let near = during_one & (dx * dx + dy * dy).le(reach * reach * k(1.0 + 1e-9));
+                if L::any(near) {
+                    let d = max(norm(dx, dy) - k(zr), zero);
+                    self.zone_dmin[i] =
+                        L::select(near & d.lt(self.zone_dmin[i]), d, self.zone_dmin[i]);
+                }
+                self.longest_stay[i] = L::select(
+                    during_one,
+                    max(self.longest_stay[i], rules.zone_stay[i]),
+                    self.longest_stay[i],
+                );
+            }
+        }
+        if L::any(during_two) {
+            self.phase_two_cycles = L::select(
+                during_two,
+                self.phase_two_cycles + k(1.0),
+                self.phase_two_cycles,
+            );
+            let angle = body.door_angle.abs();
+            self.widest = L::select(during_two & angle.gt(self.widest), angle, self.widest);
+            let newly = during_two & !self.beyond & self.widest.ge(k(p.opening_target));
+            if L::any(newly) {
+                for i in 0..2 {
+                    let g = Self::goal(p, body, rules, i);
+                    self.beyond_g0[i] = L::select(newly, g, self.beyond_g0[i]);
+                    self.beyond_gmin[i] = L::select(newly, g, self.beyond_gmin[i]);
+                }
+                self.beyond = self.beyond | newly;
+            }
+            if p.shaping == Phase2Shaping::PressCredit {
+                for i in 0..2 {
+                    let pr = &body.pressed[i];
+                    let right = pr.on & pr.torque_sign.eq(body.rotation);
+                    let stay = L::select(right, self.press_stay[i] + k(1.0), zero);
+                    self.press_stay[i] = L::select(during_two, stay, self.press_stay[i]);
+                    self.longest_press[i] = L::select(
+                        during_two,
+                        max(self.longest_press[i], self.press_stay[i]),
+                        self.longest_press[i],
+                    );
+                }
+            }
+            let one = k(1.0);
+            for i in 0..2 {
+                let right = during_two & !xor(sc[i], self.category);
+                self.sc_correct[i] = L::select(right, self.sc_correct[i] + one, self.sc_correct[i]);
+                let unbroken = right & (self.sc_unbroken[i] + one).eq(self.phase_two_cycles);
+                self.sc_unbroken[i] =
+                    L::select(unbroken, self.sc_unbroken[i] + one, self.sc_unbroken[i]);
+                let may = match p.shaping {
+                    Phase2Shaping::PushPoint | Phase2Shaping::PressCredit => {
+                        let [px, py] = self.push_point(p, rules, i);
+                        let (dx, dy) = (body.x[i] - px, body.y[i] - py);
+                        let best = self.phase_two_dmin[i];
+                        (dx * dx + dy * dy).le(best * best * k(1.0 + 1e-9))
+                    }
+                    _ => L::every(true),
+                };
+                let closer = during_two & may;
+                if L::any(closer) {
+                    let d = self.approach(p, f, body, rules, i);
+                    self.phase_two_dmin[i] = L::select(
+                        closer & d.lt(self.phase_two_dmin[i]),
+                        d,
+                        self.phase_two_dmin[i],
+                    );
+                }
+                let sign = L::select(rules.start_lower[i], one, -one);
+                let own_side = (body.y[i] * sign).lt(zero);
+                let counted = during_two & !(own_side & !self.beyond);
+                if L::any(counted) {
+                    let g = Self::goal(p, body, rules, i);
+                    self.reached_goal[i] = self.reached_goal[i] | (counted & g.eq(zero));
+                    self.beyond_gmin[i] = L::select(
+                        counted & self.beyond & g.lt(self.beyond_gmin[i]),
+                        g,
+                        self.beyond_gmin[i],
+                    );
+                }
+            }
+        }
+        let started = during_one & body.phase_two;
+        if L::any(started) {
+            for i in 0..2 {
+                let d0 = self.approach(p, f, body, rules, i);
+                self.phase_two_d0[i] = L::select(started, d0, self.phase_two_d0[i]);
+                self.phase_two_dmin[i] = L::select(started, d0, self.phase_two_dmin[i]);
+            }
+        }
+    }
+
+    /// Phase-2 cycles and how many of them each robot's Sc was right, in lane `k`.
+    pub fn phase_two_counts(&self, k: usize) -> (u32, [u32; 2]) {
+        (
+            self.phase_two_cycles.lane(k) as u32,
+            self.sc_correct.map(|c| c.lane(k) as u32),
+        )
+    }
+}

@@ -1,0 +1,56 @@
+#!/usr/bin/env python3
+"""Lines of code of duet-core's hot path: the world, the sensors, the networks, the trial
+rules, the fitness and the dispatch between compiled copies. Counts lines that hold code,
+leaving out blank lines, comments (// and ///) and test-only items (`#[cfg(test)]`).
+
+    python scripts/hot-path-loc.py [--files]
+"""
+import sys
+from pathlib import Path
+
+SRC = Path(__file__).resolve().parent.parent / "crates" / "duet-core" / "src"
+HOT_PATH = [
+    "cpu.rs", "lanes.rs", "trig.rs", "geometry.rs",
+    "sim/arena.rs", "sim/door.rs", "sim/robot.rs", "sim/sensors.rs", "sim/world.rs",
+    "controller/ctrnn.rs", "controller/exp.rs", "controller/network.rs", "controller/reactive.rs",
+    "task/trial.rs", "task/fitness.rs", "task/sequence.rs", "task/evaluation.rs", "task/episode.rs",
+]
+# a file the engine may add to the hot path later is counted when it exists
+OPTIONAL = ["engine.rs", "dispatch.rs", "sim/lanes.rs", "task/lanes.rs"]
+
+
+def code_lines(path: Path) -> int:
+    """Code lines outside test-only items (an item under `#[cfg(test)]`, up to its closing
+    brace)."""
+    count, depth, skipping, armed = 0, 0, False, False
+    for line in path.read_text().splitlines():
+        stripped = line.strip()
+        if not stripped or stripped.startswith("//"):
+            continue
+        if stripped.startswith("#[cfg(test)]") and not skipping:
+            armed = True
+            continue
+        if armed and not skipping and "{" in stripped:
+            skipping, armed, depth = True, False, 0
+        if skipping:
+            depth += stripped.count("{") - stripped.count("}")
+            if depth <= 0:
+                skipping = False
+            continue
+        count += 1
+    return count
+
+
+def main() -> None:
+    files = [f for f in HOT_PATH + OPTIONAL if (SRC / f).exists()]
+    total = 0
+    for f in files:
+        n = code_lines(SRC / f)
+        total += n
+        if "--files" in sys.argv:
+            print(f"{n:6d}  {f}")
+    print(f"{total:6d}  hot path of duet-core ({len(files)} files)")
+
+
+if __name__ == "__main__":
+    main()
