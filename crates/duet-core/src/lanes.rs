@@ -119,6 +119,18 @@ pub trait Lanes: Masked + std::fmt::Debug + 'static {
         let one = Self::splat(1.0);
         one / (one + (-self).exp())
     }
+    /// 64-bit words lane by lane, for the random streams.
+    type Words: Copy + std::fmt::Debug;
+    fn load_words(src: &[u64]) -> Self::Words;
+    fn store_words(w: Self::Words, dst: &mut [u64]);
+    fn add_words(a: Self::Words, b: Self::Words) -> Self::Words;
+    fn xor_words(a: Self::Words, b: Self::Words) -> Self::Words;
+    fn or_words(a: Self::Words, b: Self::Words) -> Self::Words;
+    fn shl_words<const N: i32>(a: Self::Words) -> Self::Words;
+    fn shr_words<const N: i32>(a: Self::Words) -> Self::Words;
+    fn select_words(mask: Self::Mask, yes: Self::Words, no: Self::Words) -> Self::Words;
+    /// The top 53 bits of each word as a number in [0, 1): `(w >> 11) as f64 * 2^-53`.
+    fn unit_interval(w: Self::Words) -> Self;
     /// `if mask { yes } else { no }` for masks given as bit sets.
     #[inline(always)]
     fn pick(bits: u32, yes: Self, no: Self) -> Self {
@@ -163,7 +175,71 @@ impl Lanes for f64 {
     fn exp(self) -> Self {
         crate::controller::exp::exp(self)
     }
+    type Words = u64;
+    #[inline(always)]
+    fn load_words(src: &[u64]) -> u64 {
+        src[0]
+    }
+    #[inline(always)]
+    fn store_words(w: u64, dst: &mut [u64]) {
+        dst[0] = w;
+    }
+    #[inline(always)]
+    fn add_words(a: u64, b: u64) -> u64 {
+        a.wrapping_add(b)
+    }
+    #[inline(always)]
+    fn xor_words(a: u64, b: u64) -> u64 {
+        a ^ b
+    }
+    #[inline(always)]
+    fn or_words(a: u64, b: u64) -> u64 {
+        a | b
+    }
+    #[inline(always)]
+    fn shl_words<const N: i32>(a: u64) -> u64 {
+        a << N
+    }
+    #[inline(always)]
+    fn shr_words<const N: i32>(a: u64) -> u64 {
+        a >> N
+    }
+    #[inline(always)]
+    fn select_words(mask: bool, yes: u64, no: u64) -> u64 {
+        if mask {
+            yes
+        } else {
+            no
+        }
+    }
+    #[inline(always)]
+    fn unit_interval(w: u64) -> f64 {
+        (w >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
 }
+
+/// `(w >> 11) as f64 * 2^-53` from a word's two halves, each made exact as a double by the
+/// 2^52 trick (the vector units of x86-64 before AVX-512 cannot convert 64-bit integers):
+/// the high 21 bits times 2^32 plus the low 32 bits is the 53-bit integer exactly.
+macro_rules! unit_interval_from_halves {
+    ($w:expr, $srli:ident, $and:ident, $or:ident, $set1:ident, $cast:ident, $sub:ident, $mul:ident, $add:ident, $set1pd:ident) => {{
+        let n = $srli::<11>($w);
+        let magic = $set1(0x4330_0000_0000_0000);
+        let hi = $sub(
+            $cast($or($srli::<32>(n), magic)),
+            $set1pd(4_503_599_627_370_496.0),
+        );
+        let lo = $sub(
+            $cast($or($and(n, $set1(0xffff_ffff)), magic)),
+            $set1pd(4_503_599_627_370_496.0),
+        );
+        $mul(
+            $add($mul(hi, $set1pd(4_294_967_296.0)), lo),
+            $set1pd(1.0 / (1u64 << 53) as f64),
+        )
+    }};
+}
+pub(crate) use unit_interval_from_halves;
 
 #[cfg(not(target_arch = "x86_64"))]
 pub use plain::F64x2;
@@ -320,6 +396,64 @@ mod avx {
         fn exp(self) -> Self {
             Self(unsafe { crate::controller::exp::avx2::exp_quad_checked(self.0) })
         }
+        type Words = __m256i;
+        #[inline(always)]
+        fn load_words(src: &[u64]) -> __m256i {
+            let src = &src[..4];
+            unsafe { _mm256_loadu_si256(src.as_ptr().cast()) }
+        }
+        #[inline(always)]
+        fn store_words(w: __m256i, dst: &mut [u64]) {
+            let dst = &mut dst[..4];
+            unsafe { _mm256_storeu_si256(dst.as_mut_ptr().cast(), w) }
+        }
+        #[inline(always)]
+        fn add_words(a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_add_epi64(a, b) }
+        }
+        #[inline(always)]
+        fn xor_words(a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_xor_si256(a, b) }
+        }
+        #[inline(always)]
+        fn or_words(a: __m256i, b: __m256i) -> __m256i {
+            unsafe { _mm256_or_si256(a, b) }
+        }
+        #[inline(always)]
+        fn shl_words<const N: i32>(a: __m256i) -> __m256i {
+            unsafe { _mm256_slli_epi64::<N>(a) }
+        }
+        #[inline(always)]
+        fn shr_words<const N: i32>(a: __m256i) -> __m256i {
+            unsafe { _mm256_srli_epi64::<N>(a) }
+        }
+        #[inline(always)]
+        fn select_words(mask: Mask4, yes: __m256i, no: __m256i) -> __m256i {
+            unsafe {
+                _mm256_castpd_si256(_mm256_blendv_pd(
+                    _mm256_castsi256_pd(no),
+                    _mm256_castsi256_pd(yes),
+                    mask.0,
+                ))
+            }
+        }
+        #[inline(always)]
+        fn unit_interval(w: __m256i) -> Self {
+            Self(unsafe {
+                super::unit_interval_from_halves!(
+                    w,
+                    _mm256_srli_epi64,
+                    _mm256_and_si256,
+                    _mm256_or_si256,
+                    _mm256_set1_epi64x,
+                    _mm256_castsi256_pd,
+                    _mm256_sub_pd,
+                    _mm256_mul_pd,
+                    _mm256_add_pd,
+                    _mm256_set1_pd
+                )
+            })
+        }
     }
 
     /// Eight f64 in two AVX registers: each operation is two of [`F64x4`]'s.
@@ -431,6 +565,48 @@ mod avx {
         #[inline(always)]
         fn exp(self) -> Self {
             Self([self.0[0].exp(), self.0[1].exp()])
+        }
+        type Words = [__m256i; 2];
+        #[inline(always)]
+        fn load_words(src: &[u64]) -> [__m256i; 2] {
+            [F64x4::load_words(&src[..4]), F64x4::load_words(&src[4..8])]
+        }
+        #[inline(always)]
+        fn store_words(w: [__m256i; 2], dst: &mut [u64]) {
+            let (low, high) = dst[..8].split_at_mut(4);
+            F64x4::store_words(w[0], low);
+            F64x4::store_words(w[1], high);
+        }
+        #[inline(always)]
+        fn add_words(a: [__m256i; 2], b: [__m256i; 2]) -> [__m256i; 2] {
+            [F64x4::add_words(a[0], b[0]), F64x4::add_words(a[1], b[1])]
+        }
+        #[inline(always)]
+        fn xor_words(a: [__m256i; 2], b: [__m256i; 2]) -> [__m256i; 2] {
+            [F64x4::xor_words(a[0], b[0]), F64x4::xor_words(a[1], b[1])]
+        }
+        #[inline(always)]
+        fn or_words(a: [__m256i; 2], b: [__m256i; 2]) -> [__m256i; 2] {
+            [F64x4::or_words(a[0], b[0]), F64x4::or_words(a[1], b[1])]
+        }
+        #[inline(always)]
+        fn shl_words<const N: i32>(a: [__m256i; 2]) -> [__m256i; 2] {
+            [F64x4::shl_words::<N>(a[0]), F64x4::shl_words::<N>(a[1])]
+        }
+        #[inline(always)]
+        fn shr_words<const N: i32>(a: [__m256i; 2]) -> [__m256i; 2] {
+            [F64x4::shr_words::<N>(a[0]), F64x4::shr_words::<N>(a[1])]
+        }
+        #[inline(always)]
+        fn select_words(m: Mask8, yes: [__m256i; 2], no: [__m256i; 2]) -> [__m256i; 2] {
+            [
+                F64x4::select_words(m.0[0], yes[0], no[0]),
+                F64x4::select_words(m.0[1], yes[1], no[1]),
+            ]
+        }
+        #[inline(always)]
+        fn unit_interval(w: [__m256i; 2]) -> Self {
+            Self([F64x4::unit_interval(w[0]), F64x4::unit_interval(w[1])])
         }
     }
 }
@@ -724,6 +900,61 @@ mod sse2 {
         #[inline(always)]
         fn exp(self) -> Self {
             Self(unsafe { crate::controller::exp::sse2::exp_pair_checked(self.0) })
+        }
+        type Words = __m128i;
+        #[inline(always)]
+        fn load_words(src: &[u64]) -> __m128i {
+            let src = &src[..2];
+            unsafe { _mm_loadu_si128(src.as_ptr().cast()) }
+        }
+        #[inline(always)]
+        fn store_words(w: __m128i, dst: &mut [u64]) {
+            let dst = &mut dst[..2];
+            unsafe { _mm_storeu_si128(dst.as_mut_ptr().cast(), w) }
+        }
+        #[inline(always)]
+        fn add_words(a: __m128i, b: __m128i) -> __m128i {
+            unsafe { _mm_add_epi64(a, b) }
+        }
+        #[inline(always)]
+        fn xor_words(a: __m128i, b: __m128i) -> __m128i {
+            unsafe { _mm_xor_si128(a, b) }
+        }
+        #[inline(always)]
+        fn or_words(a: __m128i, b: __m128i) -> __m128i {
+            unsafe { _mm_or_si128(a, b) }
+        }
+        #[inline(always)]
+        fn shl_words<const N: i32>(a: __m128i) -> __m128i {
+            unsafe { _mm_slli_epi64::<N>(a) }
+        }
+        #[inline(always)]
+        fn shr_words<const N: i32>(a: __m128i) -> __m128i {
+            unsafe { _mm_srli_epi64::<N>(a) }
+        }
+        #[inline(always)]
+        fn select_words(mask: Mask2, yes: __m128i, no: __m128i) -> __m128i {
+            unsafe {
+                let m = _mm_castpd_si128(mask.0);
+                _mm_or_si128(_mm_and_si128(m, yes), _mm_andnot_si128(m, no))
+            }
+        }
+        #[inline(always)]
+        fn unit_interval(w: __m128i) -> Self {
+            Self(unsafe {
+                super::unit_interval_from_halves!(
+                    w,
+                    _mm_srli_epi64,
+                    _mm_and_si128,
+                    _mm_or_si128,
+                    _mm_set1_epi64x,
+                    _mm_castsi128_pd,
+                    _mm_sub_pd,
+                    _mm_mul_pd,
+                    _mm_add_pd,
+                    _mm_set1_pd
+                )
+            })
         }
     }
 }

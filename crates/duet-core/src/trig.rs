@@ -87,27 +87,31 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     by_quadrant(shifted, kernel_sin(hi, lo), kernel_cos(hi, lo))
 }
 
-/// [`sin_cos`] of every lane, with the same bits.
+/// [`sin_cos`] of every lane, with the same bits: the quadrant from n - 4 round(n / 4), in
+/// {-2, ..., 2}, which small integers give exactly.
 #[inline(always)]
 pub(crate) fn sin_cos_lanes<L: Lanes>(x: L) -> (L, L) {
-    let mut angle = [0.0; 8];
-    x.store(&mut angle);
-    let (mut sin, mut cos) = ([0.0; 8], [0.0; 8]);
-    if L::bits(x.abs().le(L::splat(FAST_LIMIT))) == L::FULL {
-        let (shifted, hi, lo) = reduce(x);
-        let mut q = [0.0; 8];
-        shifted.store(&mut q);
-        kernel_sin(hi, lo).store(&mut sin);
-        kernel_cos(hi, lo).store(&mut cos);
-        for k in 0..L::WIDTH {
-            (sin[k], cos[k]) = by_quadrant(q[k], sin[k], cos[k]);
+    let k = L::splat;
+    if L::bits(x.abs().le(k(FAST_LIMIT))) != L::FULL {
+        let (mut sin, mut cos) = ([0.0; 8], [0.0; 8]);
+        for j in 0..L::WIDTH {
+            (sin[j], cos[j]) = sin_cos(x.lane(j));
         }
-    } else {
-        for k in 0..L::WIDTH {
-            (sin[k], cos[k]) = sin_cos(angle[k]);
-        }
+        return (L::load(&sin), L::load(&cos));
     }
-    (L::load(&sin), L::load(&cos))
+    let (shifted, hi, lo) = reduce(x);
+    let (s, c) = (kernel_sin(hi, lo), kernel_cos(hi, lo));
+    let n = shifted - k(ROUND);
+    let quarter = (n * k(0.25) + k(ROUND)) - k(ROUND);
+    let q = n - k(4.0) * quarter;
+    let (one, two) = (q.eq(k(1.0)), q.abs().eq(k(2.0)));
+    let minus_one = q.eq(k(-1.0));
+    let swap = one | minus_one;
+    let (s, c) = (L::select(swap, c, s), L::select(swap, s, c));
+    // quadrants 2 and 3 negate the sine, 1 and 2 the cosine
+    let sin = L::select(two | minus_one, -s, s);
+    let cos = L::select(one | two, -c, c);
+    (sin, cos)
 }
 
 /// [`sin_cos`] of two angles, with the same bits, both in one pair of lanes.
@@ -127,7 +131,39 @@ pub fn sin_cos_pair(x: [f64; 2]) -> [(f64, f64); 2] {
 
 #[cfg(test)]
 mod tests {
-    use super::{sin_cos, sin_cos_pair};
+    use super::{sin_cos, sin_cos_lanes, sin_cos_pair};
+    use crate::lanes::{F64x2, Lanes};
+
+    #[test]
+    fn every_lane_width_gives_the_bits_of_the_scalar_sine_and_cosine() {
+        fn check<L: Lanes>() {
+            let mut angles = [0.0; 8];
+            for n in 0..40_000 {
+                // every quadrant out to the fast range's end, and beyond it
+                for (j, a) in angles.iter_mut().enumerate().take(L::WIDTH) {
+                    let t = ((n * 8 + j) as f64 * 0.618_033_988_7).fract();
+                    *a = if n % 97 == 0 {
+                        70.0 + t
+                    } else {
+                        (t - 0.5) * 130.0
+                    };
+                }
+                let (s, c) = sin_cos_lanes(L::load(&angles));
+                for (j, &a) in angles.iter().enumerate().take(L::WIDTH) {
+                    let (es, ec) = sin_cos(a);
+                    let got = (s.lane(j).to_bits(), c.lane(j).to_bits());
+                    assert_eq!(got, (es.to_bits(), ec.to_bits()), "{a}");
+                }
+            }
+        }
+        check::<f64>();
+        check::<F64x2>();
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::avx2_available() {
+            check::<crate::lanes::F64x4>();
+            check::<crate::lanes::F64x8>();
+        }
+    }
 
     fn ulps(a: f64, b: f64) -> f64 {
         // in units of the larger operand's last place, floored at that of 2^-60

@@ -5,7 +5,7 @@
 
 use crate::geometry::Vec2;
 use crate::lanes::Lanes;
-use crate::rng::Stream;
+use crate::rng::LaneStreams;
 use crate::sim::sensors::Sensors;
 use crate::sim::sensors::{AL1, FS, IR1, READINGS, SI};
 use crate::sim::world::Motion;
@@ -91,18 +91,6 @@ fn unit_clamp<L: Lanes>(x: L) -> L {
 #[inline(always)]
 fn norm<L: Lanes>(x: L, y: L) -> L {
     (x * x + y * y).sqrt()
-}
-
-/// The lanes of `draw` get a factor from their own stream; the others 1.
-#[inline(always)]
-fn factors<L: Lanes>(draw: u32, amplitude: f64, streams: &mut [Stream]) -> L {
-    let mut f = [1.0; 8];
-    for (k, stream) in streams.iter_mut().enumerate().take(L::WIDTH) {
-        if draw >> k & 1 != 0 {
-            f[k] = stream.noise_factor(amplitude);
-        }
-    }
-    L::load(&f)
 }
 
 /// e^(i angle) of each lane, as `Vec2::from_angle`.
@@ -343,7 +331,7 @@ impl<L: Lanes> Body<L> {
     /// Robot `i`'s nine readings; each lane draws its noise from its own stream, in the
     /// scalar's order.
     #[inline(always)]
-    pub fn read(&self, f: &Fixed, i: usize, streams: &mut [Stream]) -> [L; READINGS] {
+    pub fn read(&self, f: &Fixed, i: usize, streams: &mut LaneStreams<L>) -> [L; READINGS] {
         let k = L::splat;
         let zero = k(0.0);
         let s = &f.sensors;
@@ -416,30 +404,30 @@ impl<L: Lanes> Body<L> {
 
     /// Commanded displacement and heading change of robot `i`, noise included.
     #[inline(always)]
-    fn displacement(&self, f: &Fixed, i: usize, wheels: [L; 2], streams: &mut [Stream]) -> [L; 3] {
+    fn displacement(
+        &self,
+        f: &Fixed,
+        i: usize,
+        wheels: [L; 2],
+        streams: &mut LaneStreams<L>,
+    ) -> [L; 3] {
         let m = &f.motion;
         let max = m.max_wheel_speed;
         let mut speed = [
             clamp_between(wheels[0], -max, max),
             clamp_between(wheels[1], -max, max),
         ];
+        let all = L::every(true);
         if m.noisy && m.additive_motor_noise {
-            let range = 2.0 * max;
-            let mut add = [[0.0; 8]; 2];
-            for (k, stream) in streams.iter_mut().enumerate().take(L::WIDTH) {
-                for a in &mut add {
-                    a[k] = m.motor_noise * range * (2.0 * stream.uniform() - 1.0);
-                }
+            let k = L::splat;
+            let scale = k(m.motor_noise * 2.0 * max);
+            for w in &mut speed {
+                *w = *w + scale * (k(2.0) * streams.uniform(all) - k(1.0));
             }
-            speed = [speed[0] + L::load(&add[0]), speed[1] + L::load(&add[1])];
         } else if m.noisy {
-            let mut noise = [[1.0; 8]; 2];
-            for (k, stream) in streams.iter_mut().enumerate().take(L::WIDTH) {
-                for n in &mut noise {
-                    n[k] = stream.noise_factor(m.motor_noise);
-                }
+            for w in &mut speed {
+                *w = *w * streams.noise_factor(all, m.motor_noise);
             }
-            speed = [speed[0] * L::load(&noise[0]), speed[1] * L::load(&noise[1])];
         }
         let forward = L::splat(0.5) * (speed[0] + speed[1]);
         let turn_rate = (speed[1] - speed[0]) / L::splat(m.wheel_separation);
@@ -447,13 +435,8 @@ impl<L: Lanes> Body<L> {
         let (mut dx, mut dy) = (self.dir[i][0] * step, self.dir[i][1] * step);
         let mut dh = turn_rate * L::splat(m.dt);
         if m.noisy {
-            let mut noise = [[1.0; 8]; 2];
-            for (k, stream) in streams.iter_mut().enumerate().take(L::WIDTH) {
-                for n in &mut noise {
-                    n[k] = stream.noise_factor(m.position_noise);
-                }
-            }
-            let (moved, turned) = (L::load(&noise[0]), L::load(&noise[1]));
+            let moved = streams.noise_factor(all, m.position_noise);
+            let turned = streams.noise_factor(all, m.position_noise);
             (dx, dy, dh) = (dx * moved, dy * moved, dh * turned);
         }
         [dx, dy, dh]
@@ -625,11 +608,17 @@ impl<L: Lanes> Body<L> {
                 ];
             }
             p = [clamp_between(p[0], -hx, hx), clamp_between(p[1], -hy, hy)];
-            let door_ok = (p[0] * normal[0] + p[1] * normal[1]).abs().ge(k(clearance))
-                | self.bar_distance_of(&f.door, p).ge(k(clearance - 1e-9));
+            // the exact distances only where the cheap tests fail, as `||` does
+            let mut door_ok = (p[0] * normal[0] + p[1] * normal[1]).abs().ge(k(clearance));
+            if L::any(!door_ok) {
+                door_ok = door_ok | self.bar_distance_of(&f.door, p).ge(k(clearance - 1e-9));
+            }
             let gap = [p[0] - other[0], p[1] - other[1]];
             let gap_sq = gap[0] * gap[0] + gap[1] * gap[1];
-            let apart_ok = gap_sq.ge(k(apart * apart)) | gap_sq.sqrt().ge(k(apart - 1e-9));
+            let mut apart_ok = gap_sq.ge(k(apart * apart));
+            if L::any(!apart_ok) {
+                apart_ok = apart_ok | gap_sq.sqrt().ge(k(apart - 1e-9));
+            }
             let fits = active & door_ok & apart_ok;
             result = [
                 L::select(fits, p[0], result[0]),
@@ -657,7 +646,7 @@ impl<L: Lanes> Body<L> {
         f: &Fixed,
         wheels: [[L; 2]; 2],
         speakers: [L::Mask; 2],
-        streams: &mut [Stream],
+        streams: &mut LaneStreams<L>,
     ) {
         let [d0x, d0y, h0] = self.displacement(f, 0, wheels[0], streams);
         let [d1x, d1y, h1] = self.displacement(f, 1, wheels[1], streams);
@@ -721,26 +710,22 @@ fn wrap_near<L: Lanes>(a: L) -> L {
 
 /// Multiplicative noise on the lanes whose reading is not 0 (a 0 stays 0 and draws nothing).
 #[inline(always)]
-fn noisy<L: Lanes>(value: L, amplitude: f64, streams: &mut [Stream]) -> L {
-    let draw = L::bits(!value.eq(L::splat(0.0)));
-    if draw == 0 {
+fn noisy<L: Lanes>(value: L, amplitude: f64, streams: &mut LaneStreams<L>) -> L {
+    let draw = !value.eq(L::splat(0.0));
+    if !L::any(draw) {
         return value;
     }
-    let factor = factors::<L>(draw, amplitude, streams);
-    L::select(L::from_bits(draw), unit_clamp(value * factor), value)
+    let factor = streams.noise_factor(draw, amplitude);
+    L::select(draw, unit_clamp(value * factor), value)
 }
 
 /// Additive noise on IR1..IR5 and AL1, AL2 (`Sensors::add_noise`).
 #[cold]
-fn add_noise<L: Lanes>(s: &Sensors, out: &mut [L; READINGS], streams: &mut [Stream]) {
-    let mut noise = [[0.0; 8]; 7];
-    for (k, stream) in streams.iter_mut().enumerate().take(L::WIDTH) {
-        for (j, n) in noise.iter_mut().enumerate() {
-            let amplitude = if j < 5 { s.ir_noise } else { s.light_noise };
-            n[k] = amplitude * (2.0 * stream.uniform() - 1.0);
-        }
-    }
-    for (j, n) in noise.iter().enumerate() {
-        out[IR1 + j] = unit_clamp(out[IR1 + j] + L::load(n));
+fn add_noise<L: Lanes>(s: &Sensors, out: &mut [L; READINGS], streams: &mut LaneStreams<L>) {
+    let k = L::splat;
+    for j in 0..7 {
+        let amplitude = if j < 5 { s.ir_noise } else { s.light_noise };
+        let noise = k(amplitude) * (k(2.0) * streams.uniform(L::every(true)) - k(1.0));
+        out[IR1 + j] = unit_clamp(out[IR1 + j] + noise);
     }
 }

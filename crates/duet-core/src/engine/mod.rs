@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use crate::config::{Config, ScSource};
 use crate::controller::Decoded;
 use crate::lanes::{LaneKernel, Lanes};
-use crate::rng::{Stream, StreamKey};
+use crate::rng::{LaneStreams, Stream, StreamKey};
 use crate::sim::sensors::Sensors;
 use crate::sim::sensors::{FS, IR1, SI};
 use crate::sim::{Door, Environment, Side};
@@ -139,7 +139,7 @@ struct Engine<'s, L: Lanes> {
     body: Body<L>,
     rules: Rules<L>,
     scores: Scores<L>,
-    streams: Vec<Stream>,
+    streams: LaneStreams<L>,
     slots: Vec<Option<Slot>>,
     deaf: [u32; 2],
     mute: [u32; 2],
@@ -161,9 +161,7 @@ impl<'s, L: Lanes> Engine<'s, L> {
             body: Body::new(),
             rules: Rules::new(),
             scores: Scores::new(),
-            streams: (0..L::WIDTH)
-                .map(|_| Stream::new(StreamKey::default()))
-                .collect(),
+            streams: LaneStreams::new(),
             slots: vec![None; L::WIDTH],
             deaf: [0; 2],
             mute: [0; 2],
@@ -295,8 +293,9 @@ impl<'s, L: Lanes> Engine<'s, L> {
         let slot = self.slots[k].as_mut().expect("a lane with a job");
         let env = job.order[slot.trial];
         slot.environment = env;
-        self.streams[k] = Stream::new(job.key.with_trial(slot.trial as u64));
-        let poses = place.then(|| self.s.region.draw(&mut self.streams[k]));
+        let mut stream = Stream::new(job.key.with_trial(slot.trial as u64));
+        let poses = place.then(|| self.s.region.draw(&mut stream));
+        self.streams.set(k, &stream);
         self.body.begin_trial(k, env, poses);
         let at = [0, 1].map(|i| self.body.pose(i, k));
         let sides = at.map(Side::of);
