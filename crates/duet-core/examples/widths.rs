@@ -43,28 +43,31 @@ fn main() {
             .map(|w| format!("{w} lanes")),
     );
     let mut rates = vec![Vec::new(); names.len()];
+    let scalar_loop = || -> Vec<Evaluation> {
+        population
+            .iter()
+            .enumerate()
+            .map(|(i, g)| {
+                let net = Network::from_genotype(g, &config);
+                let key = StreamKey::new(1, 1000, i as u64, 0);
+                evaluate_group(&config, &mut [net, net], key, &order, None)
+            })
+            .collect()
+    };
+    // `widths ROUNDS W` runs width W alone (0: the 0.2.6 loop), for a profiler
     if let Some(width) = only {
         for _ in 0..rounds {
-            std::hint::black_box(evaluate_at(width, &config, &jobs));
+            if width == 0 {
+                std::hint::black_box(scalar_loop());
+            } else {
+                std::hint::black_box(evaluate_at(width, &config, &jobs));
+            }
         }
         return;
     }
     for _ in 0..rounds {
         let start = Instant::now();
-        let old: Vec<Evaluation> = population
-            .iter()
-            .enumerate()
-            .map(|(i, g)| {
-                let net = Network::from_genotype(g, &config);
-                evaluate_group(
-                    &config,
-                    &mut [net, net],
-                    StreamKey::new(1, 1000, i as u64, 0),
-                    &order,
-                    None,
-                )
-            })
-            .collect();
+        let old = scalar_loop();
         rates[0].push(cycles(&old) as f64 / start.elapsed().as_secs_f64());
         for (w, &width) in duet_core::engine::WIDTHS.iter().enumerate() {
             let start = Instant::now();
