@@ -454,4 +454,83 @@ mod tests {
         let order = generation_order(&config, 3, 7);
         check(&config, &genotypes, &Intervention::NONE, &[order]);
     }
+
+    /// Genotypes drawn uniformly: many crash or wander, so trials end at scattered cycles.
+    fn random(count: usize, seed: u64) -> Vec<Genotype> {
+        let mut rng = Stream::new(StreamKey::new(seed, 0, 0, 0));
+        (0..count)
+            .map(|_| std::array::from_fn(|_| rng.uniform()))
+            .collect()
+    }
+
+    #[test]
+    fn every_width_gives_the_bits_of_the_scalar_evaluation_under_every_variant() {
+        let mut genotypes = evolved(6);
+        genotypes.extend(random(4, 9));
+        let orders: Vec<Vec<Environment>> = crate::task::evaluation::all_orders()
+            .iter()
+            .step_by(5)
+            .map(|o| o.to_vec())
+            .collect();
+        let variants: &[&[(&str, &str)]] = &[
+            &[("noise.form", "\"additive\"")],
+            &[("noise.enabled", "false")],
+            &[("door.min_lever_sum", "20.0"), ("door.friction", "0.5")],
+            &[("trial.trial_and_error", "\"press\"")],
+            &[
+                ("fitness.phase2_shaping", "\"press_credit\""),
+                ("fitness.categorisation_span", "\"unbroken\""),
+            ],
+            &[
+                ("fitness.phase2_shaping", "\"door\""),
+                ("fitness.categorisation_span", "\"to_trial_end\""),
+            ],
+            &[
+                ("fitness.phase2_shaping", "\"goal_distance\""),
+                ("fitness.trial_and_error_b", "\"earned\""),
+            ],
+            &[("controller.sc_source", "\"oracle\"")],
+            &[
+                ("controller.sc_source", "\"oracle_phase2\""),
+                ("sensors.hear_own_voice", "false"),
+            ],
+            &[
+                ("controller.oracle_generations", "5"),
+                ("controller.oracle_handover", "4"),
+            ],
+            &[("arena.side_light_y", "40.0")],
+        ];
+        for variant in variants {
+            let mut tree: serde_json::Value =
+                serde_json::from_str(&Config::default().to_json()).expect("json");
+            for (field, value) in *variant {
+                let (section, name) = field.split_once('.').expect("section.name");
+                tree[section][name] = serde_json::from_str(value).expect("a json value");
+            }
+            let config = Config::from_json(&tree.to_string()).expect("a valid config");
+            check(&config, &genotypes, &Intervention::NONE, &orders);
+        }
+        let config = Config::default();
+        for iv in [
+            Intervention {
+                deaf: [true, false],
+                ..Intervention::NONE
+            },
+            Intervention {
+                mute: [false, true],
+                ..Intervention::NONE
+            },
+            Intervention {
+                clamp_sc: Some(true),
+                ..Intervention::NONE
+            },
+            Intervention {
+                clamp_sc: Some(false),
+                deaf: [true, true],
+                mute: [true, true],
+            },
+        ] {
+            check(&config, &genotypes, &iv, &orders);
+        }
+    }
 }
