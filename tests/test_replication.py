@@ -33,7 +33,8 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "lights-inside-sc-unbroken" / "champions", 8),
                             (DATA / "lights-inside-incremental" / "champions", 2),
                             (DATA / "lights-inside-handover" / "champions", 2),
-                            (DATA / "lights-inside-handover-unbroken" / "champions", 4)):
+                            (DATA / "lights-inside-handover-unbroken" / "champions", 4),
+                            (DATA / "lights-inside-te-earned" / "champions", 10)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
