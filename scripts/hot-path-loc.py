@@ -3,20 +3,20 @@
 rules, the fitness and the dispatch between compiled copies. Counts lines that hold code,
 leaving out blank lines, comments (// and ///) and test-only items (`#[cfg(test)]`).
 
-    python scripts/hot-path-loc.py [--files]
+    python scripts/hot-path-loc.py [--files] [--src crates/duet-core/src of another checkout]
 """
 import sys
 from pathlib import Path
 
 SRC = Path(__file__).resolve().parent.parent / "crates" / "duet-core" / "src"
 HOT_PATH = [
-    "cpu.rs", "lanes.rs", "trig.rs", "geometry.rs",
+    "cpu.rs", "lanes.rs", "trig.rs", "geometry.rs", "rng.rs",
     "sim/arena.rs", "sim/door.rs", "sim/robot.rs", "sim/sensors.rs", "sim/world.rs",
     "controller/ctrnn.rs", "controller/exp.rs", "controller/network.rs", "controller/reactive.rs",
     "task/trial.rs", "task/fitness.rs", "task/sequence.rs", "task/evaluation.rs", "task/episode.rs",
 ]
-# a file the engine may add to the hot path later is counted when it exists
-OPTIONAL = ["engine.rs", "dispatch.rs", "sim/lanes.rs", "task/lanes.rs"]
+# the lane engine's files, counted where they exist
+OPTIONAL = ["engine/mod.rs", "engine/body.rs", "engine/brain.rs", "engine/rules.rs"]
 
 
 def code_lines(path: Path) -> int:
@@ -42,10 +42,11 @@ def code_lines(path: Path) -> int:
 
 
 def main() -> None:
-    files = [f for f in HOT_PATH + OPTIONAL if (SRC / f).exists()]
+    src = Path(sys.argv[sys.argv.index("--src") + 1]) if "--src" in sys.argv else SRC
+    files = [f for f in HOT_PATH + OPTIONAL if (src / f).exists()]
     total = 0
     for f in files:
-        n = code_lines(SRC / f)
+        n = code_lines(src / f)
         total += n
         if "--files" in sys.argv:
             print(f"{n:6d}  {f}")
