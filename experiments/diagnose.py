@@ -55,6 +55,9 @@ parser.add_argument("--mc-features", metavar="GENERATION",
                          "speaker by the floor's colour, and how many set Sc by what they hear, in phase 1.")
 parser.add_argument("--zone-overlap", action="store_true",
                     help="Instead: per champion, the median length of phase 1 and of the time both robots stand on their zones.")
+parser.add_argument("--mean-f", nargs="+", metavar="GENERATION",
+                    help="Each run's best of these generations (or 'best'): F over 320 fresh evaluations, "
+                         "against the one evaluation that made it the best.")
 parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
@@ -132,6 +135,17 @@ if args.with_oracle:
             given = " / ".join(f"{row[f'oracle {e}']:.0f}" for e in ad.ENVIRONMENTS)
             print(f"| {info.run} | {info.condition} | {row['generation']:.0f} | {row['F']:.3f} | {own} | {given} |",
                   flush=True)
+    raise SystemExit
+
+if args.mean_f:
+    print_header("run", "condition", "generation", "stored F", "mean F of 320 evaluations", "sd")
+    for which in args.mean_f:
+        for info, g, genes in generation_bests(which):
+            with ad.RunStore.open(args.store) as store:
+                stored = store.best_genotype(info.run, g)[2]
+            f = np.concatenate([ad.evaluate(np.repeat(genes[None], 8, 0), info.config, seed=11, generation=k).fitness
+                                for k in range(40)])
+            print(f"| {info.run} | {info.condition} | {g} | {stored:.3f} | {f.mean():.3f} | {f.std():.3f} |", flush=True)
     raise SystemExit
 
 if args.own_voice_mc:
