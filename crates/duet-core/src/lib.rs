@@ -8,6 +8,8 @@
 //!   field documents its unit and whether the paper states it or we chose it.
 //! - [`error`]: the one error type, raised only where input enters.
 //! - [`cpu`]: which compiled copy of the evaluation loop this processor runs (same bits).
+//! - [`engine`]: evaluations in lock-step, one per vector lane, with the bits of the loop in
+//!   [`task`] at every width (not yet used by evolution).
 //! - [`rng`]: xoshiro256++ streams keyed by (seed, generation, genotype, trial).
 //! - [`geometry`]: vectors, segments and ray casts.
 //! - [`sim`]: the world (arena, lights, floor, door, robots, sensors); knows nothing of brains.
@@ -28,7 +30,7 @@ pub mod error;
 pub mod evolution;
 pub mod ga;
 pub mod geometry;
-pub mod lanes;
+mod lanes;
 pub mod rng;
 pub mod sim;
 pub mod task;
