@@ -48,7 +48,7 @@ impl StreamKey {
 /// A seeded random stream with the few draws the model needs.
 /// One random stream: xoshiro256++ seeded through SplitMix64 as `rand_xoshiro` seeds its
 /// `Xoshiro256PlusPlus` (a test checks the two draw the same numbers). Its state is ours so
-/// that the engine can carry it in vector lanes ([`LaneStreams`]).
+/// that the engine can carry it in vector lanes (`LaneStreams`).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Stream([u64; 4]);
 

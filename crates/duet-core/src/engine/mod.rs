@@ -1,5 +1,5 @@
 //! The evaluation engine: many evaluations in lock-step, one per lane of a vector of f64
-//! ([`Lanes`]: 1, 2, 4 or 8 of them). Each lane is an independent evaluation of one genotype
+//! (`lanes::Lanes`: 1, 2, 4 or 8 of them). Each lane is an independent evaluation of one genotype
 //! with its own random streams, phase and outcome; a lane whose trial ends starts its next
 //! trial, and a lane whose evaluation ends takes the next one, so lanes never wait on each
 //! other. Every lane computes its evaluation with the operations of the scalar model in the
