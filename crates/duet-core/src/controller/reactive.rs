@@ -52,10 +52,6 @@ impl Reactive {
         }
     }
 
-    pub fn params(&self) -> &ReactiveParams {
-        &self.params
-    }
-
     /// The firing at inputs 0 and 1, and the motor potentials when every input is 0.
     pub(crate) fn at_rest(&self) -> (f64, f64, [f64; 2]) {
         (self.firing_at_zero, self.firing_at_one, self.base)

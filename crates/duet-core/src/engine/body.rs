@@ -77,7 +77,7 @@ pub(super) struct Body<L: Lanes> {
 }
 
 #[inline(always)]
-fn clamp_between<L: Lanes>(x: L, lo: f64, hi: f64) -> L {
+pub(super) fn clamp_between<L: Lanes>(x: L, lo: f64, hi: f64) -> L {
     let (lo, hi) = (L::splat(lo), L::splat(hi));
     let below = L::select(hi.lt(x), hi, x);
     L::select(lo.gt(below), lo, below)
@@ -89,8 +89,31 @@ fn unit_clamp<L: Lanes>(x: L) -> L {
 }
 
 #[inline(always)]
-fn norm<L: Lanes>(x: L, y: L) -> L {
+pub(super) fn norm<L: Lanes>(x: L, y: L) -> L {
     (x * x + y * y).sqrt()
+}
+
+/// The larger of the two, lane by lane (`f64::max` of numbers).
+#[inline(always)]
+pub(super) fn max<L: Lanes>(a: L, b: L) -> L {
+    L::select(a.gt(b), a, b)
+}
+
+/// Where along the bar lying along `axis` the point nearest `p` is (`nearest_s`).
+#[inline(always)]
+pub(super) fn along_bar<L: Lanes>(door: &Door, axis: [L; 2], p: [L; 2]) -> L {
+    clamp_between(
+        p[0] * axis[0] + p[1] * axis[1],
+        -door.half_length,
+        door.half_length,
+    )
+}
+
+/// Distance from `p` to the bar lying along `axis` (`CentredSegment::distance`).
+#[inline(always)]
+pub(super) fn bar_distance<L: Lanes>(door: &Door, axis: [L; 2], p: [L; 2]) -> L {
+    let s = along_bar(door, axis, p);
+    norm(p[0] - axis[0] * s, p[1] - axis[1] * s)
 }
 
 /// e^(i angle) of each lane, as `Vec2::from_angle`.
@@ -301,6 +324,12 @@ impl<L: Lanes> Body<L> {
         }
     }
 
+    /// The lanes whose door turns anticlockwise, where Sc = 1 is right.
+    #[inline(always)]
+    pub fn anticlockwise(&self) -> L::Mask {
+        self.rotation.gt(L::splat(0.0))
+    }
+
     /// Lane `k`'s speakers off (a new evaluation).
     pub fn silence(&mut self, k: usize) {
         let lane = L::from_bits(1 << k);
@@ -451,7 +480,7 @@ impl<L: Lanes> Body<L> {
         let [ax, ay] = self.axis;
         let (nx, ny) = (-ay, ax);
         let apart = (x * nx + y * ny).abs().gt(k(door.touch_distance + 1e-6));
-        let s = clamp_between(x * ax + y * ay, -door.half_length, door.half_length);
+        let s = along_bar(door, self.axis, [x, y]);
         let contact = [ax * s, ay * s];
         let towards = [contact[0] - x, contact[1] - y];
         let dist = norm(towards[0], towards[1]);
@@ -467,7 +496,7 @@ impl<L: Lanes> Body<L> {
             torque_sign: L::select(torque.gt(zero), k(1.0), k(-1.0)),
             normal_push: (d[0] * nx + d[1] * ny).abs(),
             along: s,
-            lever: L::select(lever.gt(k(door.min_lever)), lever, k(door.min_lever)),
+            lever: max(lever, k(door.min_lever)),
         }
     }
 
@@ -485,18 +514,6 @@ impl<L: Lanes> Body<L> {
             L::select(p.on, d[0] - ax * cut, d[0]),
             L::select(p.on, d[1] - ay * cut, d[1]),
         ]
-    }
-
-    /// Distance from the robots' centres to the bar along `axis`.
-    #[inline(always)]
-    fn bar_distance(&self, door: &Door, axis: [L; 2], i: usize) -> L {
-        let (x, y) = (self.x[i], self.y[i]);
-        let s = clamp_between(
-            x * axis[0] + y * axis[1],
-            -door.half_length,
-            door.half_length,
-        );
-        norm(x - axis[0] * s, y - axis[1] * s)
     }
 
     /// The door's angle after this cycle's presses (`Door::turn`), in the lanes of `turning`.
@@ -532,10 +549,11 @@ impl<L: Lanes> Body<L> {
             let axis = from_angle(candidate);
             let mut clear = L::every(true);
             for i in 0..2 {
-                let d = self.bar_distance(door, axis, i);
+                let centre = [self.x[i], self.y[i]];
+                let d = bar_distance(door, axis, centre);
                 clear = clear
                     & (d.ge(k(door.clearance - 1e-9))
-                        | d.ge(self.bar_distance(door, self.axis, i)));
+                        | d.ge(bar_distance(door, self.axis, centre)));
             }
             result = L::select(active & clear, candidate, result);
             active = active & !clear;
@@ -552,7 +570,7 @@ impl<L: Lanes> Body<L> {
     fn slide(&self, door: &Door, p: [L; 2]) -> [L; 2] {
         let k = L::splat;
         let [ax, ay] = self.axis;
-        let s = clamp_between(p[0] * ax + p[1] * ay, -door.half_length, door.half_length);
+        let s = along_bar(door, self.axis, p);
         let nearest = [ax * s, ay * s];
         let out = [p[0] - nearest[0], p[1] - nearest[1]];
         let d = norm(out[0], out[1]);
@@ -611,7 +629,7 @@ impl<L: Lanes> Body<L> {
             // the exact distances only where the cheap tests fail, as `||` does
             let mut door_ok = (p[0] * normal[0] + p[1] * normal[1]).abs().ge(k(clearance));
             if L::any(!door_ok) {
-                door_ok = door_ok | self.bar_distance_of(&f.door, p).ge(k(clearance - 1e-9));
+                door_ok = door_ok | bar_distance(&f.door, self.axis, p).ge(k(clearance - 1e-9));
             }
             let gap = [p[0] - other[0], p[1] - other[1]];
             let gap_sq = gap[0] * gap[0] + gap[1] * gap[1];
@@ -630,13 +648,6 @@ impl<L: Lanes> Body<L> {
             }
         }
         result
-    }
-
-    #[inline(always)]
-    fn bar_distance_of(&self, door: &Door, p: [L; 2]) -> L {
-        let [ax, ay] = self.axis;
-        let s = clamp_between(p[0] * ax + p[1] * ay, -door.half_length, door.half_length);
-        norm(p[0] - ax * s, p[1] - ay * s)
     }
 
     /// One cycle (`World::step`): both displacements, the door, robot 0, robot 1, the turns.

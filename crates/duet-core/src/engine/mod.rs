@@ -15,10 +15,9 @@ use crate::config::{Config, ScSource};
 use crate::controller::Decoded;
 use crate::lanes::{LaneKernel, Lanes};
 use crate::rng::{LaneStreams, Stream, StreamKey};
-use crate::sim::sensors::Sensors;
 use crate::sim::sensors::{FS, IR1, SI};
-use crate::sim::{Door, Environment, Side};
-use crate::task::evaluation::{Evaluation, Intervention, TrialRecord};
+use crate::sim::{Environment, Side};
+use crate::task::evaluation::{side_index, Evaluation, Intervention, ScRule, TrialRecord};
 use crate::task::fitness::{zone_gap, FitnessParams};
 use crate::task::sequence::PlacementRegion;
 use crate::task::trial::{Outcome, TrialRules};
@@ -54,10 +53,10 @@ impl Setup {
         Self {
             fixed: Fixed {
                 arena: world.arena,
-                door: Door::new(config),
-                sensors: Sensors::new(config),
+                door: world.door,
+                sensors: world.sensors,
                 motion: world.motion,
-                radius: config.robot.radius,
+                radius: world.radius,
             },
             rules: TrialRules::new(config),
             fitness: FitnessParams::new(config),
@@ -128,7 +127,6 @@ struct Slot {
     job: usize,
     trial: usize,
     records: Vec<TrialRecord>,
-    environment: Environment,
     oracle_trials: usize,
 }
 
@@ -190,7 +188,7 @@ impl<'s, L: Lanes> Engine<'s, L> {
         let during_two = self.body.phase_two;
         let clamp = (self.clamped != 0).then(|| {
             let in_two =
-                L::from_bits(self.clamp_in_phase_two) & during_two & self.scores.category();
+                L::from_bits(self.clamp_in_phase_two) & during_two & self.body.anticlockwise();
             (
                 L::from_bits(self.clamped),
                 L::from_bits(self.clamp_value) | in_two,
@@ -277,7 +275,6 @@ impl<'s, L: Lanes> Engine<'s, L> {
                 job: j,
                 trial: 0,
                 records: Vec::with_capacity(job.order.len()),
-                environment: job.order[0],
                 oracle_trials: self
                     .s
                     .config
@@ -292,7 +289,6 @@ impl<'s, L: Lanes> Engine<'s, L> {
     fn begin_trial(&mut self, k: usize, job: &Job, place: bool) {
         let slot = self.slots[k].as_mut().expect("a lane with a job");
         let env = job.order[slot.trial];
-        slot.environment = env;
         let mut stream = Stream::new(job.key.with_trial(slot.trial as u64));
         let poses = place.then(|| self.s.region.draw(&mut stream));
         self.streams.set(k, &stream);
@@ -302,27 +298,26 @@ impl<'s, L: Lanes> Engine<'s, L> {
         self.rules.begin(k, sides);
         let arena = &self.s.fixed.arena;
         self.scores
-            .begin(k, env, [0, 1].map(|i| zone_gap(arena, at[i], sides[i])));
+            .begin(k, [0, 1].map(|i| zone_gap(arena, at[i], sides[i])));
         let bit = 1u32 << k;
+        let set = |bits: &mut u32, on: bool| *bits = *bits & !bit | (on as u32) << k;
         let iv = &self.s.intervention;
         for i in 0..2 {
-            let side = (sides[i] == Side::Upper) as usize;
-            self.deaf[i] = self.deaf[i] & !bit | (iv.deaf[side] as u32) << k;
-            self.mute[i] = self.mute[i] & !bit | (iv.mute[side] as u32) << k;
+            set(&mut self.deaf[i], iv.deaf[side_index(sides[i])]);
+            set(&mut self.mute[i], iv.mute[side_index(sides[i])]);
         }
-        let source = if slot.trial < slot.oracle_trials {
-            ScSource::Oracle
-        } else {
-            self.s.network_source
+        let rule = ScRule::of_trial(
+            iv,
+            self.s.network_source,
+            slot.trial < slot.oracle_trials,
+            env,
+        );
+        let (clamped, value, in_two) = match rule {
+            ScRule::Network => (false, false, false),
+            ScRule::Held(value) => (true, value, false),
+            // the category is the lane's anticlockwise flag, taken at each cycle
+            ScRule::CategoryInPhaseTwo(_) => (true, false, true),
         };
-        let category = env.rotation() == crate::sim::Rotation::Anticlockwise;
-        let (clamped, value, in_two) = match (iv.clamp_sc, source) {
-            (Some(c), _) => (true, c, false),
-            (None, ScSource::Oracle) => (true, category, false),
-            (None, ScSource::OraclePhase2) => (true, false, true),
-            (None, ScSource::Network) => (false, false, false),
-        };
-        let set = |bits: &mut u32, on: bool| *bits = *bits & !bit | (on as u32) << k;
         set(&mut self.clamped, clamped);
         set(&mut self.clamp_value, value);
         set(&mut self.clamp_in_phase_two, in_two);
@@ -339,11 +334,14 @@ impl<'s, L: Lanes> Engine<'s, L> {
         let outcome = self.outcomes_of(k);
         let started_two = L::bits(self.body.phase_two) >> k & 1 != 0;
         let state = self.rules.state(k, outcome, started_two);
-        let scorer = self.scores.scorer(k, self.s.fitness, &state, started_two);
-        let (phase_two_cycles, sc_correct) = self.scores.phase_two_counts(k);
         let slot = self.slots[k].as_mut().expect("a lane with a job");
+        let environment = jobs[slot.job].order[slot.trial];
+        let scorer = self
+            .scores
+            .scorer(k, self.s.fitness, environment, &state, started_two);
+        let (phase_two_cycles, sc_correct) = self.scores.phase_two_counts(k);
         slot.records.push(TrialRecord {
-            environment: slot.environment,
+            environment,
             outcome,
             cycles: state.cycle,
             score: scorer.score(&state),
@@ -440,6 +438,8 @@ mod tests {
             }
             w
         };
+        // and the entry point, on the widest lanes and the rayon pool
+        let widths = widths.into_iter().chain([(0, evaluate(config, &jobs, iv))]);
         for (width, got) in widths {
             for (n, (e, want)) in got.iter().zip(&expected).enumerate() {
                 assert_eq!(&bits(e), want, "job {n} at width {width}");

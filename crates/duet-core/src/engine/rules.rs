@@ -2,7 +2,7 @@
 //! lane, cycle by cycle; a trial's score is worked out by the scalar [`TrialScorer`] from the
 //! lane's accumulators when it ends.
 
-use super::body::{Body, Fixed};
+use super::body::{along_bar, bar_distance, max, norm, Body, Fixed};
 use crate::config::Phase2Shaping;
 use crate::lanes::Lanes;
 use crate::sim::Environment;
@@ -53,11 +53,6 @@ impl Outcomes {
 }
 
 #[inline(always)]
-fn norm<L: Lanes>(x: L, y: L) -> L {
-    (x * x + y * y).sqrt()
-}
-
-#[inline(always)]
 fn xor<
     M: Copy + std::ops::BitAnd<Output = M> + std::ops::BitOr<Output = M> + std::ops::Not<Output = M>,
 >(
@@ -65,11 +60,6 @@ fn xor<
     b: M,
 ) -> M {
     (a & !b) | (!a & b)
-}
-
-#[inline(always)]
-fn max<L: Lanes>(a: L, b: L) -> L {
-    L::select(a.gt(b), a, b)
 }
 
 impl<L: Lanes> Rules<L> {
@@ -189,12 +179,7 @@ fn touching<L: Lanes>(f: &Fixed, body: &Body<L>, i: usize) -> (L::Mask, L::Mask)
     let (x, y) = (body.x[i], body.y[i]);
     let [ax, ay] = body.axis;
     let apart = (x * -ay + y * ax).abs().gt(k(door.touch_distance + 1e-6));
-    let s = {
-        let s = x * ax + y * ay;
-        let h = k(door.half_length);
-        let below = L::select(h.lt(s), h, s);
-        L::select((-h).gt(below), -h, below)
-    };
+    let s = along_bar(door, body.axis, [x, y]);
     let touch = !apart & !norm(x - ax * s, y - ay * s).gt(k(door.touch_distance));
     (touch & s.lt(k(0.0)), touch & s.gt(k(0.0)))
 }
@@ -217,9 +202,6 @@ pub(super) struct Scores<L: Lanes> {
     sc_unbroken: [L; 2],
     press_stay: [L; 2],
     longest_press: [L; 2],
-    /// Where Sc = 1 is right (the anticlockwise environments).
-    category: L::Mask,
-    environments: [Environment; 8],
 }
 
 impl<L: Lanes> Scores<L> {
@@ -242,13 +224,11 @@ impl<L: Lanes> Scores<L> {
             sc_unbroken: [zero; 2],
             press_stay: [zero; 2],
             longest_press: [zero; 2],
-            category: none,
-            environments: [Environment::E10; 8],
         }
     }
 
-    /// Lane `k` begins scoring a trial in `env` (`TrialScorer::begin`, phase 1).
-    pub fn begin(&mut self, k: usize, env: Environment, zone_d0: [f64; 2]) {
+    /// Lane `k` begins scoring a trial (`TrialScorer::begin`, phase 1).
+    pub fn begin(&mut self, k: usize, zone_d0: [f64; 2]) {
         let lane = L::from_bits(1 << k);
         let zero = L::splat(0.0);
         let clear = |v: &mut L| *v = L::select(lane, zero, *v);
@@ -273,21 +253,14 @@ impl<L: Lanes> Scores<L> {
         clear(&mut self.widest);
         clear(&mut self.phase_two_cycles);
         self.beyond = !lane & self.beyond;
-        let anticlockwise = L::every(env.rotation() == crate::sim::Rotation::Anticlockwise);
-        self.category = (lane & anticlockwise) | (!lane & self.category);
-        self.environments[k] = env;
     }
 
-    /// Sc = 1 is right, per lane.
-    pub fn category(&self) -> L::Mask {
-        self.category
-    }
-
-    /// Lane `k`'s accumulators as the scalar scorer holds them.
+    /// Lane `k`'s accumulators, for its trial in `environment`, as the scalar scorer holds them.
     pub fn scorer(
         &self,
         k: usize,
         p: FitnessParams,
+        environment: Environment,
         t: &TrialState,
         started_two: bool,
     ) -> TrialScorer {
@@ -297,7 +270,7 @@ impl<L: Lanes> Scores<L> {
         let beyond = lane(self.beyond);
         TrialScorer {
             p,
-            environment: self.environments[k],
+            environment,
             start_sides: t.start_sides,
             zone_d0: values(self.zone_d0),
             zone_dmin: values(self.zone_dmin),
@@ -336,10 +309,10 @@ impl<L: Lanes> Scores<L> {
     }
 
     #[inline(always)]
-    fn push_point(&self, p: &FitnessParams, rules: &Rules<L>, i: usize) -> [L; 2] {
+    fn push_point(p: &FitnessParams, body: &Body<L>, rules: &Rules<L>, i: usize) -> [L; 2] {
         let k = L::splat;
         let side = L::select(rules.start_lower[i], k(-1.0), k(1.0));
-        let along = L::select(self.category, k(-p.push_along), k(p.push_along));
+        let along = L::select(body.anticlockwise(), k(-p.push_along), k(p.push_along));
         [along * side, k(p.push_off) * side]
     }
 
@@ -356,17 +329,13 @@ impl<L: Lanes> Scores<L> {
         let (x, y) = (body.x[i], body.y[i]);
         match p.shaping {
             Phase2Shaping::PushPoint | Phase2Shaping::PressCredit => {
-                let [px, py] = self.push_point(p, rules, i);
+                let [px, py] = Self::push_point(p, body, rules, i);
                 norm(x - px, y - py)
             }
-            Phase2Shaping::Door => {
-                let [ax, ay] = body.axis;
-                let h = k(f.door.half_length);
-                let s = x * ax + y * ay;
-                let below = L::select(h.lt(s), h, s);
-                let s = L::select((-h).gt(below), -h, below);
-                max(norm(x - ax * s, y - ay * s) - k(f.door.clearance), k(0.0))
-            }
+            Phase2Shaping::Door => max(
+                bar_distance(&f.door, body.axis, [x, y]) - k(f.door.clearance),
+                k(0.0),
+            ),
             Phase2Shaping::GoalDistance => Self::goal(p, body, rules, i),
         }
     }
@@ -442,14 +411,14 @@ impl<L: Lanes> Scores<L> {
             }
             let one = k(1.0);
             for i in 0..2 {
-                let right = during_two & !xor(sc[i], self.category);
+                let right = during_two & !xor(sc[i], body.anticlockwise());
                 self.sc_correct[i] = L::select(right, self.sc_correct[i] + one, self.sc_correct[i]);
                 let unbroken = right & (self.sc_unbroken[i] + one).eq(self.phase_two_cycles);
                 self.sc_unbroken[i] =
                     L::select(unbroken, self.sc_unbroken[i] + one, self.sc_unbroken[i]);
                 let may = match p.shaping {
                     Phase2Shaping::PushPoint | Phase2Shaping::PressCredit => {
-                        let [px, py] = self.push_point(p, rules, i);
+                        let [px, py] = Self::push_point(p, body, rules, i);
                         let (dx, dy) = (body.x[i] - px, body.y[i] - py);
                         let best = self.phase_two_dmin[i];
                         (dx * dx + dy * dy).le(best * best * k(1.0 + 1e-9))

@@ -30,7 +30,7 @@ pub struct Sensors {
     /// the y components of IR1..IR4 as lanes to load; and of the light sensors'.
     pub(crate) ir_offsets: [Vec2; 5],
     #[cfg(target_arch = "x86_64")]
-    pub(crate) ir_offsets_x4: [[f64; 4]; 2],
+    ir_offsets_x4: [[f64; 4]; 2],
     pub(crate) light_offsets: [Vec2; 2],
     pub(crate) ir_range: f64,
     pub(crate) light_range: f64,

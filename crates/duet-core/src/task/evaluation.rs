@@ -53,7 +53,49 @@ impl Intervention {
     };
 }
 
-fn side_index(side: Side) -> usize {
+/// Where MM's Sc comes from in one trial (MODEL 4.6): MC's, a value held through the trial,
+/// or, for the phase-2 oracle, 0 in phase 1 and the category from phase 2 on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum ScRule {
+    Network,
+    Held(bool),
+    CategoryInPhaseTwo(bool),
+}
+
+impl ScRule {
+    /// The rule of a trial in `env`; `oracle_trial` in the oracle stage of a run. An
+    /// intervention's clamp overrides the oracle's category.
+    pub(crate) fn of_trial(
+        intervention: &Intervention,
+        network_source: ScSource,
+        oracle_trial: bool,
+        env: Environment,
+    ) -> Self {
+        let category = env.rotation() == Rotation::Anticlockwise;
+        let source = if oracle_trial {
+            ScSource::Oracle
+        } else {
+            network_source
+        };
+        match (intervention.clamp_sc, source) {
+            (Some(clamp), _) => ScRule::Held(clamp),
+            (None, ScSource::Oracle) => ScRule::Held(category),
+            (None, ScSource::OraclePhase2) => ScRule::CategoryInPhaseTwo(category),
+            (None, ScSource::Network) => ScRule::Network,
+        }
+    }
+
+    /// The Sc MM receives in place of MC's, if any.
+    pub(crate) fn clamp(self, phase_two: bool) -> Option<bool> {
+        match self {
+            ScRule::Network => None,
+            ScRule::Held(value) => Some(value),
+            ScRule::CategoryInPhaseTwo(category) => Some(phase_two && category),
+        }
+    }
+}
+
+pub(crate) fn side_index(side: Side) -> usize {
     match side {
         Side::Lower => 0,
         Side::Upper => 1,
@@ -198,19 +240,8 @@ fn evaluate_on<C: Controller, I: Isa>(
         // each robot's intervention for this trial, looked up once rather than every cycle
         let deaf = sides.map(|s| intervention.deaf[s]);
         let mute = sides.map(|s| intervention.mute[s]);
-        // an intervention's clamp overrides the oracle's category (MODEL 4.6)
-        let category = env.rotation() == Rotation::Anticlockwise;
-        let sc_source = if k < oracle_trials {
-            ScSource::Oracle
-        } else {
-            network_source
-        };
-        let clamp_in = |phase: Phase| match (intervention.clamp_sc, sc_source) {
-            (Some(clamp), _) => Some(clamp),
-            (None, ScSource::Oracle) => Some(category),
-            (None, ScSource::OraclePhase2) => Some(phase == Phase::Two && category),
-            (None, ScSource::Network) => None,
-        };
+        let sc = ScRule::of_trial(intervention, network_source, k < oracle_trials, env);
+        let clamp_in = |phase: Phase| sc.clamp(phase == Phase::Two);
         let outcome = loop {
             let mut readings = seq.sense_with::<I>();
             for i in 0..2 {
