@@ -62,6 +62,10 @@ parser.add_argument("--zone-overlap", action="store_true",
 parser.add_argument("--mean-f", nargs="+", metavar="GENERATION",
                     help="Each run's best of these generations (or 'best'): F over 320 fresh evaluations, "
                          "against the one evaluation that made it the best.")
+parser.add_argument("--f-spread", nargs="+", metavar="GENERATION",
+                    help="Instead: each run's best of these generations (or 'best'): mean and sd of F over 320 "
+                         "fresh evaluations of 8 and of 16 trials, with noise and placement as evolved, each "
+                         "removed, and both.")
 parser.add_argument("--crash-sites", action="store_true",
                     help="Instead: where each champion's crashed trials end, over 48 traced sequences.")
 parser.add_argument("--continue-from", type=int, metavar="GENERATION",
@@ -72,6 +76,11 @@ parser.add_argument("--clones", action="store_true",
                     help="With --continue-from: start from 80 copies of the run's best of GENERATION instead "
                          "of its replayed population.")
 parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="FIELD=VALUE")
+parser.add_argument("--only-set", action="store_true",
+                    help="With --continue-from: continue under each --set only, not also as evolved.")
+parser.add_argument("--save-bests", metavar="NPZ",
+                    help="With --continue-from: write every sampled best genotype to NPZ "
+                         "(keys '<run>/<setting>/<generation>').")
 parser.add_argument("--post-under", nargs="+", metavar="FIELD=VALUE",
                     help="Instead: each champion post-evaluated (24 orders x 10) as evolved and with each "
                          "setting changed.")
@@ -163,6 +172,22 @@ if args.mean_f:
             f = np.concatenate([ad.evaluate(np.repeat(genes[None], 8, 0), info.config, seed=11, generation=k).fitness
                                 for k in range(40)])
             print(f"| {info.run} | {info.condition} | {g} | {stored:.3f} | {f.mean():.3f} | {f.std():.3f} |", flush=True)
+    raise SystemExit
+
+if args.f_spread:
+    fixed_start = {"trial": {"place_x_max": 0.0, "place_y_min": 16.0, "place_y_max": 16.0}}
+    sources = {"as evolved": {}, "noise off": {"noise": {"enabled": False}}, "one start point": fixed_start,
+               "both": {"noise": {"enabled": False}, **fixed_start}}
+    print_header("run", "generation", "setting", "trials", "mean F", "sd")
+    for which in args.f_spread:
+        for info, g, genes in generation_bests(which):
+            for name, updates in sources.items():
+                for per_environment in (2, 4):
+                    c = info.config.with_updates({**updates, "evaluation": {"trials_per_environment": per_environment}})
+                    f = np.concatenate([ad.evaluate(np.repeat(genes[None], 8, 0), c, seed=11, generation=k).fitness
+                                        for k in range(40)])
+                    print(f"| {info.run} | {g} | {name} | {4 * per_environment} | {f.mean():.3f} | {f.std():.3f} |",
+                          flush=True)
     raise SystemExit
 
 if args.own_voice_mc:
@@ -316,6 +341,7 @@ if args.continue_from is not None:
     with ad.RunStore.open(args.store) as store:
         infos = [i for i in store.runs() if not args.runs or i.run in args.runs]
         stored = {i.run: store.history(i.run).set_index("generation")["best"] for i in infos}
+    sampled = {}
     for info in infos:
         config = ad.Config.coerce(info.config)
         if args.clones:
@@ -328,12 +354,16 @@ if args.continue_from is not None:
                 s = evo.step()
                 assert s["best"] == stored[info.run][s["generation"]], f"replay differs at {s['generation']}"
             population = evo.population()
-        for label, overrides in [("as evolved", [])] + [(o, [o]) for o in args.overrides]:
+        settings = [] if args.only_set else [("as evolved", [])]
+        for label, overrides in settings + [(o, [o]) for o in args.overrides]:
             cfg = config.with_overrides(overrides)
             evo = _core.Evolution(cfg.to_json(), info.seed, 1, args.continue_from, population)
             for k in range(args.more):
                 s = evo.step()
                 if k % 50 == 0 or k == args.more - 1:
+                    sampled[f"{info.run}/{label}/{s['generation']}"] = np.asarray(s["best_genotype"])
+                    if args.save_bests:
+                        np.savez(args.save_bests, **sampled)
                     summary = summarise(post_evaluate(np.asarray(s["best_genotype"]), cfg, repetitions=2))
                     success = " / ".join(f"{summary.loc[e, 'success %']:.0f}" for e in ad.ENVIRONMENTS)
                     print(f"| {info.run} | {info.condition} | {label} | {s['generation']} | {s['best']:.3f} | {success} "
