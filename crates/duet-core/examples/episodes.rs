@@ -4,8 +4,8 @@
 
 use std::time::Instant;
 
+use duet_core::drive::episode::{decode_action, Autoreset, Batch, Plan};
 use duet_core::rng::{Stream, StreamKey};
-use duet_core::task::episode::{decode_action, Autoreset, Batch, Plan};
 use duet_core::Config;
 
 fn main() {

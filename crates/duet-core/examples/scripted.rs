@@ -2,7 +2,7 @@
 
 use std::collections::BTreeMap;
 
-use duet_core::task::scripted::scripted_run;
+use duet_core::drive::scripted::scripted_run;
 use duet_core::task::Outcome;
 use duet_core::Config;
 

@@ -16,6 +16,8 @@
 //! - [`controller`]: brains that map one robot's readings to wheels and speaker.
 //! - [`task`]: the protocol: trial rules, sequences with placement rules, fitness, the scalar
 //!   evaluation loop of any controller, traces, episodes, and the reference controller's runner.
+//! - [`drive`]: episodes stepped from outside and the reference controller's runs, on the
+//!   engine's width-1 stepper.
 //! - [`ga`]: selection, crossover and mutation; sees only genotypes and fitness numbers.
 //! - [`evolution`]: a run: evaluate, record statistics, breed; resumable from any generation.
 //!
@@ -25,6 +27,7 @@
 pub mod config;
 pub mod controller;
 pub mod cpu;
+pub mod drive;
 pub mod engine;
 pub mod error;
 pub mod evolution;

@@ -1,9 +1,9 @@
 //! Exact determinism: the same seed and actions give the same trace, bit for bit.
 
 use duet_core::controller::ScriptedParams;
+use duet_core::drive::scripted::{scripted_run, scripted_trial, scripted_trial_with};
 use duet_core::rng::StreamKey;
 use duet_core::sim::Environment;
-use duet_core::task::scripted::{scripted_run, scripted_trial, scripted_trial_with};
 use duet_core::task::{Outcome, Trace};
 use duet_core::Config;
 
@@ -84,7 +84,7 @@ fn the_reference_controller_needs_the_sound_channel() {
 #[test]
 fn the_reference_controller_solves_sequences_with_robots_left_in_place() {
     use duet_core::controller::ScriptedController;
-    use duet_core::task::evaluate_group;
+    use duet_core::engine::evaluate_group;
     let robot = ScriptedController::new(ScriptedParams::default());
     let (mut wins, mut total) = (0, 0);
     for k in 0..24u64 {

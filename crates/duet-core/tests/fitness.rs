@@ -1,10 +1,11 @@
 //! The fitness components in scripted trials (MODEL 6).
 
 use duet_core::controller::{Action, Controller, ScriptedController, ScriptedParams};
+use duet_core::drive::scripted::scripted_run;
+use duet_core::engine::evaluate_group;
 use duet_core::rng::StreamKey;
 use duet_core::sim::{Environment, Readings};
-use duet_core::task::scripted::scripted_run;
-use duet_core::task::{evaluate_group, Outcome};
+use duet_core::task::Outcome;
 use duet_core::Config;
 
 /// The reference controller, but reporting the opposite Sc.
@@ -246,7 +247,7 @@ fn unbroken_counts_only_a_correct_sc_that_starts_at_the_phase_switch() {
 #[test]
 fn one_rotation_groups_succeed_only_in_their_rotation_and_each_stone_scores_its_own_fitness() {
     use duet_core::controller::{ScSignal, Strategy};
-    use duet_core::task::scripted::scripted_evaluations;
+    use duet_core::drive::scripted::scripted_evaluations;
     let config = Config::default();
     let mean_f = |strategy| {
         let params = ScriptedParams {
@@ -307,8 +308,8 @@ fn one_rotation_groups_succeed_only_in_their_rotation_and_each_stone_scores_its_
 /// door held by a hinge threshold no pair can reach, to the timeout: each robot's b under the
 /// `press_credit` shaping.
 fn press_credit_at_timeout(env: Environment, wrong: bool) -> [f64; 2] {
+    use duet_core::engine::Single;
     use duet_core::sim::{Phase, Pose, Rotation};
-    use duet_core::task::{FitnessParams, Sequence, TrialScorer};
     use std::f64::consts::FRAC_PI_2;
 
     let mut config = Config::default();
@@ -317,20 +318,20 @@ fn press_credit_at_timeout(env: Environment, wrong: bool) -> [f64; 2] {
     config.door.min_lever_sum = 100.0;
     let anticlockwise = (env.rotation() == Rotation::Anticlockwise) != wrong;
     let x = if anticlockwise { 12.0 } else { -12.0 };
-    let mut seq = Sequence::new(&config, StreamKey::default(), env, Phase::Two);
-    seq.world.poses = [Pose::new(0.0, -200.0, 0.0), Pose::new(0.0, 200.0, 0.0)];
-    seq.place(0, Pose::new(x, -8.3, FRAC_PI_2)).unwrap();
-    seq.place(1, Pose::new(-x, 8.3, -FRAC_PI_2)).unwrap();
-    let mut scorer = TrialScorer::begin(FitnessParams::new(&config), &seq);
+    let mut seq = Single::new(&config, StreamKey::default(), env, Phase::Two);
+    seq.place_pair([
+        Pose::new(x, -8.3, FRAC_PI_2),
+        Pose::new(-x, 8.3, -FRAC_PI_2),
+    ])
+    .unwrap();
     loop {
-        let outcome = seq.step(&[[3.0, 3.0], [3.0, 3.0]], [false; 2]);
-        scorer.after_cycle(&seq, Phase::Two, [anticlockwise; 2]);
+        let outcome = seq.step(&[[3.0, 3.0], [3.0, 3.0]], [false; 2], [anticlockwise; 2]);
         if let Some(o) = outcome {
             assert_eq!(o, Outcome::Timeout);
             break;
         }
     }
-    scorer.finish(&seq).robots.map(|r| r.b)
+    seq.record().score.robots.map(|r| r.b)
 }
 
 #[test]
@@ -350,26 +351,22 @@ fn the_press_credit_pays_for_pressing_the_needed_arm_alone() {
 /// b of both robots after the lower one, in phase 2 of E10, drives towards its push point and
 /// across the pivot into trial-and-error while the upper one waits.
 fn phase_two_score_after_trial_and_error(credit: &str) -> ([f64; 2], f64) {
+    use duet_core::engine::Single;
     use duet_core::sim::{Phase, Pose};
-    use duet_core::task::{FitnessParams, Sequence, TrialScorer};
     let mut config = Config::default();
     config.noise.enabled = false;
     config.fitness.trial_and_error_b = credit.into();
-    let mut seq = Sequence::new(&config, StreamKey::default(), Environment::E10, Phase::Two);
-    seq.world.poses = [Pose::new(0.0, -200.0, 0.0), Pose::new(0.0, 200.0, 0.0)];
-    seq.place(0, Pose::new(-15.0, -6.35, 0.0)).unwrap();
-    seq.place(1, Pose::new(0.0, 30.0, 0.0)).unwrap();
-    let mut scorer = TrialScorer::begin(FitnessParams::new(&config), &seq);
+    let mut seq = Single::new(&config, StreamKey::default(), Environment::E10, Phase::Two);
+    seq.place_pair([Pose::new(-15.0, -6.35, 0.0), Pose::new(0.0, 30.0, 0.0)])
+        .unwrap();
     let outcome = loop {
-        let o = seq.step(&[[5.0, 5.0], [0.0, 0.0]], [false; 2]);
-        scorer.after_cycle(&seq, Phase::Two, [true; 2]);
-        if let Some(o) = o {
+        if let Some(o) = seq.step(&[[5.0, 5.0], [0.0, 0.0]], [false; 2], [true; 2]) {
             break o;
         }
     };
     assert_eq!(outcome, Outcome::TrialAndError);
-    let score = scorer.finish(&seq);
-    let push_point_gap = 12.0 - seq.world.poses[0].position.x;
+    let score = seq.record().score;
+    let push_point_gap = 12.0 - seq.poses()[0].position.x;
     ([score.robots[0].b, score.robots[1].b], push_point_gap)
 }
 

@@ -79,7 +79,7 @@ fn touching_both_arms_in_phase_one_counts_for_nothing() {
         [Pose::new(-3.0, -6.35, 0.0), Pose::new(0.0, 30.0, 0.0)],
     );
     for _ in 0..20 {
-        assert_eq!(seq.step(&[AHEAD, STILL], [false; 2]), None);
+        assert_eq!(seq.step(&[AHEAD, STILL], [false; 2], [false; 2]), None);
     }
 }
 
@@ -104,14 +104,14 @@ fn phase_two_starts_after_six_seconds_on_both_zones() {
         [Pose::new(0.0, -50.0, 0.0), Pose::new(3.0, 50.0, 0.0)],
     );
     for _ in 0..59 {
-        seq.step(&[STILL, STILL], [false; 2]);
+        seq.step(&[STILL, STILL], [false; 2], [false; 2]);
     }
-    assert_eq!(seq.world.phase, Phase::One);
-    assert_eq!(seq.trial.zone_done, [false, false]);
-    seq.step(&[STILL, STILL], [false; 2]);
-    assert_eq!(seq.trial.zone_done, [true, true]);
-    assert_eq!(seq.world.phase, Phase::Two);
-    assert_eq!(seq.trial.phase_two_start, Some(60));
+    assert_eq!(seq.phase(), Phase::One);
+    assert_eq!(seq.zone_done(), [false, false]);
+    seq.step(&[STILL, STILL], [false; 2], [false; 2]);
+    assert_eq!(seq.zone_done(), [true, true]);
+    assert_eq!(seq.phase(), Phase::Two);
+    assert_eq!(seq.trial().phase_two_start, Some(60));
 }
 
 #[test]
@@ -122,26 +122,26 @@ fn a_break_in_the_stay_restarts_the_zone_clock() {
         [Pose::new(0.0, -45.4, -FRAC_PI_2), Pose::new(0.0, 50.0, 0.0)],
     );
     for _ in 0..30 {
-        seq.step(&[STILL, STILL], [false; 2]);
+        seq.step(&[STILL, STILL], [false; 2], [false; 2]);
     }
     // back out of the zone (radius 15 around y = -60) for two cycles, then return
     for _ in 0..2 {
-        seq.step(&[[-5.0, -5.0], STILL], [false; 2]);
+        seq.step(&[[-5.0, -5.0], STILL], [false; 2], [false; 2]);
     }
-    assert_eq!(seq.trial.zone_stay[0], 0);
+    assert_eq!(seq.trial().zone_stay[0], 0);
     for _ in 0..2 {
-        seq.step(&[AHEAD, STILL], [false; 2]);
+        seq.step(&[AHEAD, STILL], [false; 2], [false; 2]);
     }
-    assert!(seq.trial.zone_stay[0] > 0);
+    assert!(seq.trial().zone_stay[0] > 0);
     for _ in 34..60 {
-        seq.step(&[STILL, STILL], [false; 2]);
+        seq.step(&[STILL, STILL], [false; 2], [false; 2]);
     }
     assert!(
-        !seq.trial.zone_done[0] && seq.trial.zone_done[1],
+        !seq.zone_done()[0] && seq.zone_done()[1],
         "{:?}",
-        seq.trial.zone_stay
+        seq.trial().zone_stay
     );
-    assert_eq!(seq.world.phase, Phase::One);
+    assert_eq!(seq.phase(), Phase::One);
 }
 
 #[test]
@@ -149,8 +149,8 @@ fn two_robots_pushing_the_allowed_way_open_the_door_and_cross() {
     let mut seq = scene(Environment::E10, Phase::Two, anticlockwise_pushers());
     let mut widest: f64 = 0.0;
     let outcome = loop {
-        let o = seq.step(&[AHEAD, AHEAD], [false; 2]);
-        widest = widest.max(seq.world.door_angle());
+        let o = seq.step(&[AHEAD, AHEAD], [false; 2], [false; 2]);
+        widest = widest.max(seq.door_angle());
         if let Some(o) = o {
             break o;
         }
@@ -161,7 +161,7 @@ fn two_robots_pushing_the_allowed_way_open_the_door_and_cross() {
         "opened to {} degrees",
         widest.to_degrees()
     );
-    let [a, b] = seq.world.poses.map(|p| p.position);
+    let [a, b] = seq.poses().map(|p| p.position);
     assert!(a.y > 0.0 && b.y < 0.0, "swapped sides: {a:?} {b:?}");
 }
 
@@ -174,7 +174,7 @@ fn the_mirror_pair_opens_it_clockwise() {
     let mut seq = scene(Environment::E11, Phase::Two, poses);
     let (outcome, _) = run_constant(&mut seq, [AHEAD, AHEAD]);
     assert_eq!(outcome, Outcome::Success);
-    assert!(seq.world.door_angle() < -50f64.to_radians());
+    assert!(seq.door_angle() < -50f64.to_radians());
 }
 
 #[test]
@@ -185,7 +185,7 @@ fn pushing_the_wrong_way_leaves_it_shut() {
             run_constant(&mut seq, [AHEAD, AHEAD]),
             (Outcome::Timeout, 900)
         );
-        assert_eq!(seq.world.door_angle(), 0.0);
+        assert_eq!(seq.door_angle(), 0.0);
     }
 }
 
@@ -197,7 +197,7 @@ fn one_robot_alone_never_turns_it() {
         wheels[pusher] = [6.5, 6.5];
         wheels[idle] = STILL;
         assert_eq!(run_constant(&mut seq, wheels), (Outcome::Timeout, 900));
-        assert_eq!(seq.world.door_angle(), 0.0);
+        assert_eq!(seq.door_angle(), 0.0);
     }
 }
 
@@ -205,28 +205,28 @@ fn one_robot_alone_never_turns_it() {
 fn the_door_is_locked_in_phase_one() {
     let mut seq = scene(Environment::E10, Phase::One, anticlockwise_pushers());
     for _ in 0..100 {
-        seq.step(&[AHEAD, AHEAD], [false; 2]);
+        seq.step(&[AHEAD, AHEAD], [false; 2], [false; 2]);
     }
-    assert_eq!(seq.world.door_angle(), 0.0);
+    assert_eq!(seq.door_angle(), 0.0);
 }
 
 #[test]
 fn after_a_success_robots_stay_and_after_a_failure_they_are_replaced() {
     let mut seq = scene(Environment::E10, Phase::Two, anticlockwise_pushers());
     assert_eq!(run_constant(&mut seq, [AHEAD, AHEAD]).0, Outcome::Success);
-    let ended = seq.world.poses;
+    let ended = seq.poses();
     seq.next_trial(Environment::E00);
-    assert_eq!(seq.world.poses, ended);
-    assert_eq!(seq.world.door_angle(), 0.0, "the door is closed again");
+    assert_eq!(seq.poses(), ended);
+    assert_eq!(seq.door_angle(), 0.0, "the door is closed again");
     assert_eq!(
-        seq.trial.start_sides,
+        seq.trial().start_sides,
         [duet_core::sim::Side::Upper, duet_core::sim::Side::Lower]
     );
     // stand still: a timeout, after which the robots are placed anew near L3
     assert_eq!(run_constant(&mut seq, [STILL, STILL]).0, Outcome::Timeout);
     seq.next_trial(Environment::E01);
-    let [a, b] = seq.world.poses.map(|p| p.position);
-    assert_ne!(seq.world.poses, ended);
+    let [a, b] = seq.poses().map(|p| p.position);
+    assert_ne!(seq.poses(), ended);
     for p in [a, b] {
         assert!(
             p.x.abs() <= 15.0 && (12.0..=20.0).contains(&p.y.abs()),

@@ -1,11 +1,11 @@
 //! Post-evaluation and interventions (MODEL 5.7).
 
 use duet_core::controller::{Genotype, GENOTYPE_LENGTH};
-use duet_core::engine::post_evaluate;
+use duet_core::engine::{post_evaluate, trace_sequence};
 use duet_core::rng::{Stream, StreamKey};
 use duet_core::sim::sensors::SI;
 use duet_core::sim::{Environment, Side};
-use duet_core::task::{all_orders, trace_sequence, Intervention};
+use duet_core::task::{all_orders, Intervention};
 use duet_core::Config;
 
 fn genotype(seed: u64) -> Genotype {

@@ -121,8 +121,8 @@ fn unknown_variant_names_are_refused_by_field() {
 
 #[test]
 fn the_phase_two_oracle_holds_sc_at_zero_until_phase_two() {
+    use duet_core::engine::trace_sequence;
     use duet_core::sim::Environment;
-    use duet_core::task::trace_sequence;
 
     let mut config = Config::default();
     config.controller.sc_source = "oracle_phase2".into();

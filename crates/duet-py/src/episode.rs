@@ -5,14 +5,14 @@ use std::borrow::Cow;
 use std::sync::Arc;
 
 use duet_core::controller::{Action, Controller, ScriptedController, ScriptedParams};
-use duet_core::rng::StreamKey;
-use duet_core::sim::{Environment, READINGS};
-use duet_core::task::episode::{
+use duet_core::drive::episode::{
     decode_action, episode_key, Autoreset, Batch, Episode, EpisodeInfo, Plan, SlotReport,
     ACTION_SIZE, CHUNK,
 };
-use duet_core::task::evaluate_group;
-use duet_core::task::scripted::fitted;
+use duet_core::drive::scripted::fitted;
+use duet_core::engine::evaluate_group;
+use duet_core::rng::StreamKey;
+use duet_core::sim::{Environment, READINGS};
 use duet_core::{Config, Error};
 use numpy::{
     PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3,
@@ -133,7 +133,7 @@ impl PyEpisode {
 
     /// The world and the trial as a dict (poses, door angle, lights, speakers, ...).
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        state_dict(py, self.episode.sequence())
+        state_dict(py, self.episode.single())
     }
 
     /// The environments of the episode's trials.
@@ -329,7 +329,7 @@ impl PyVectorEnv {
             ))
             .py();
         }
-        state_dict(py, self.batch.episode(i).sequence())
+        state_dict(py, self.batch.episode(i).single())
     }
 
     /// Every world to episode 0 of its seed in `seeds`, or (None) to its next episode; returns

@@ -2,11 +2,12 @@
 //! core works.
 
 use duet_core::controller::{decode as decode_genes, Genotype, GENOTYPE_LENGTH};
+use duet_core::engine::trace_sequence as trace_core;
 use duet_core::engine::{evaluate_genotypes, post_evaluate as post_evaluate_core};
 use duet_core::evolution::{Evolution, GenerationStats};
 use duet_core::sim::Environment;
 use duet_core::sim::Side;
-use duet_core::task::{generation_order, trace_sequence as trace_core, Evaluation, Intervention};
+use duet_core::task::{generation_order, Evaluation, Intervention};
 use duet_core::{Config, Error};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;

@@ -7,7 +7,7 @@ mod simulation;
 mod trace;
 
 use duet_core::controller::{ScriptedParams, Strategy};
-use duet_core::task::scripted::{scripted_evaluations, scripted_run};
+use duet_core::drive::scripted::{scripted_evaluations, scripted_run};
 use duet_core::{Config, Error};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -152,7 +152,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(episode::scripted_evaluation, m)?)?;
     m.add(
         "EPISODE_GENERATION",
-        duet_core::task::episode::EPISODE_GENERATION,
+        duet_core::drive::episode::EPISODE_GENERATION,
     )?;
     m.add_function(wrap_pyfunction!(evolution::decode, m)?)?;
     m.add_function(wrap_pyfunction!(evolution::evaluate, m)?)?;

@@ -1,8 +1,9 @@
 //! `Simulation`: one pair of robots stepped from Python, cycle by cycle, with a recorded trace.
 
+use duet_core::engine::Single;
 use duet_core::rng::StreamKey;
 use duet_core::sim::{Environment, Phase, Pose, READINGS};
-use duet_core::task::{Sequence, Trace};
+use duet_core::task::Trace;
 use duet_core::{Config, Error};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
@@ -20,30 +21,28 @@ pub fn parse_config(config_json: Option<&str>) -> Result<Config, Error> {
 
 /// The world and the current trial as a dict: cycle, phase, lights, door angle, poses (2, 3),
 /// zones done, outcome, environment, trial and the speakers of the last cycle.
-pub fn state_dict<'py>(py: Python<'py>, seq: &Sequence) -> PyResult<Bound<'py, PyDict>> {
-    let w = &seq.world;
-    let t = &seq.trial;
+pub fn state_dict<'py>(py: Python<'py>, s: &Single) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("cycle", t.cycle)?;
-    d.set_item("phase", w.phase.number())?;
-    d.set_item("lights", w.phase.lights())?;
-    d.set_item("door_angle", w.door_angle())?;
-    let poses = w
-        .poses
-        .iter()
+    d.set_item("cycle", s.cycle())?;
+    d.set_item("phase", s.phase().number())?;
+    d.set_item("lights", s.phase().lights())?;
+    d.set_item("door_angle", s.door_angle())?;
+    let poses = s
+        .poses()
+        .into_iter()
         .flat_map(|p| [p.position.x, p.position.y, p.heading()]);
     d.set_item("poses", PyArray1::from_iter(py, poses).reshape([2, 3])?)?;
-    d.set_item("zone_done", t.zone_done)?;
-    d.set_item("outcome", t.outcome.map(|o| o.name()))?;
-    d.set_item("environment", w.environment.name())?;
-    d.set_item("trial", seq.trial_index)?;
-    d.set_item("speakers", w.speakers)?;
+    d.set_item("zone_done", s.zone_done())?;
+    d.set_item("outcome", s.outcome().map(|o| o.name()))?;
+    d.set_item("environment", s.environment().name())?;
+    d.set_item("trial", s.trial_index())?;
+    d.set_item("speakers", s.speakers())?;
     Ok(d)
 }
 
 #[pyclass(module = "acoustic_duet._core", name = "Simulation")]
 pub struct PySimulation {
-    seq: Sequence,
+    seq: Single,
     readings: [[f64; READINGS]; 2],
     trace: Trace,
 }
@@ -74,10 +73,10 @@ impl PySimulation {
         };
         let mut config = parse_config(config_json).py()?;
         config.noise.enabled &= noise;
-        let mut seq = Sequence::new(&config, StreamKey::new(seed, 0, 0, 0), env, phase);
+        let mut seq = Single::new(&config, StreamKey::new(seed, 0, 0, 0), env, phase);
         let readings = seq.sense();
         let mut trace = Trace::default();
-        trace.begin_trial(0, &seq.world);
+        trace.begin_trial(0, seq.poses());
         Ok(Self {
             seq,
             readings,
@@ -87,9 +86,9 @@ impl PySimulation {
 
     fn place(&mut self, robot: usize, x: f64, y: f64, heading: f64) -> PyResult<()> {
         self.seq.place(robot, Pose::new(x, y, heading)).py()?;
-        if self.seq.trial.cycle == 0 {
+        if self.seq.cycle() == 0 {
             if let Some(last) = self.trace.start_poses.last_mut() {
-                last.1 = self.seq.world.poses;
+                last.1 = self.seq.poses();
             }
         }
         self.readings = self.seq.sense();
@@ -122,7 +121,7 @@ impl PySimulation {
         let env = Environment::parse(environment).py()?;
         self.seq.next_trial(env);
         self.trace
-            .begin_trial(self.seq.trial_index, &self.seq.world);
+            .begin_trial(self.seq.trial_index(), self.seq.poses());
         self.readings = self.seq.sense();
         Ok(())
     }

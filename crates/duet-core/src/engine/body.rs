@@ -3,6 +3,7 @@
 //! both sides, and each early exit a test of whether any lane still needs the rest, so every
 //! lane does the scalar's operations in the scalar's order.
 
+use crate::config::Config;
 use crate::geometry::Vec2;
 use crate::lanes::{both, Lanes};
 use crate::rng::LaneStreams;
@@ -20,6 +21,18 @@ pub(super) struct Fixed {
     pub sensors: Sensors,
     pub motion: Motion,
     pub radius: f64,
+}
+
+impl Fixed {
+    pub fn new(config: &Config) -> Self {
+        Self {
+            arena: Arena::new(&config.arena),
+            door: Door::new(config),
+            sensors: Sensors::new(config),
+            motion: Motion::new(config),
+            radius: config.robot.radius,
+        }
+    }
 }
 
 /// How a robot presses on the bar this cycle, in the lanes where `on`.
@@ -341,6 +354,14 @@ impl<L: Lanes> Body<L> {
 
     pub fn pose(&self, i: usize, k: usize) -> Vec2 {
         Vec2::new(self.x[i].lane(k), self.y[i].lane(k))
+    }
+
+    /// Both robots' poses in lane `k`.
+    pub fn poses(&self, k: usize) -> [Pose; 2] {
+        both(|i| {
+            let dir = Vec2::new(self.dir[i][0].lane(k), self.dir[i][1].lane(k));
+            Pose::from_parts(self.pose(i, k), self.heading[i].lane(k), dir)
+        })
     }
 
     /// The floor under robot `i` (MODEL 3.3, `Arena::floor`).

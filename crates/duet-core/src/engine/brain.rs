@@ -66,6 +66,11 @@ impl<L: Lanes> Mc<L> {
         }
     }
 
+    /// Robot `r`'s cell potentials in lane `k`.
+    pub fn potentials(&self, r: usize, k: usize) -> [f64; NEURONS] {
+        self.y[r].map(|y| y.lane(k))
+    }
+
     #[inline(always)]
     fn firing_of(&self, y: &[L; NEURONS]) -> [L; NEURONS] {
         let mut f = *y;

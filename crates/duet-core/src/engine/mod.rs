@@ -8,6 +8,7 @@
 mod body;
 mod brain;
 mod rules;
+mod single;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -17,7 +18,7 @@ use crate::config::{Config, ScSource};
 use crate::controller::{decode, Decoded, Genotype};
 use crate::lanes::{both, LaneKernel, Lanes};
 use crate::rng::{LaneStreams, Stream, StreamKey};
-use crate::sim::sensors::{FS, IR1, SI};
+use crate::sim::sensors::{FS, IR1, READINGS, SI};
 use crate::sim::{Environment, Side};
 use crate::task::evaluation::{
     all_orders, side_index, Evaluation, Intervention, ScRule, TrialRecord,
@@ -29,6 +30,7 @@ use crate::task::trial::{Outcome, TrialRules};
 use body::{Body, Fixed};
 use brain::{Mc, Mm};
 use rules::{Rules, Scores};
+pub use single::{evaluate_group, trace_sequence, Single};
 
 /// One evaluation to run: a network, cloned into both robots, through `order`; trial k draws
 /// from `key.with_trial(k)`.
@@ -40,6 +42,7 @@ pub struct Job<'a> {
 }
 
 /// What every lane shares: the model's constants and the intervention.
+#[derive(Debug, Clone)]
 struct Setup {
     fixed: Fixed,
     rules: TrialRules,
@@ -54,15 +57,8 @@ struct Setup {
 
 impl Setup {
     fn new(config: &Config, intervention: &Intervention) -> Self {
-        let world = crate::sim::World::new(config, Environment::E10);
         Self {
-            fixed: Fixed {
-                arena: world.arena,
-                door: world.door,
-                sensors: world.sensors,
-                motion: world.motion,
-                radius: world.radius,
-            },
+            fixed: Fixed::new(config),
             rules: TrialRules::new(config),
             fitness: FitnessParams::new(config),
             region: PlacementRegion::new(config),
@@ -215,6 +211,61 @@ impl LaneKernel for Batch<'_, '_> {
     }
 }
 
+/// What a run shows of itself: the evaluations show nothing, at no cost (every call is to an
+/// empty function, inlined away), and a traced run at width 1 records every cycle.
+trait Observer<L: Lanes> {
+    /// Lane `k` begins trial `trial` of its evaluation, in `env`.
+    #[inline(always)]
+    fn trial_begins(&mut self, _k: usize, _trial: usize, _env: Environment, _body: &Body<L>) {}
+
+    /// After each cycle.
+    #[inline(always)]
+    fn cycle(&mut self, _seen: &Seen<L>) {}
+}
+
+struct Unobserved;
+
+impl<L: Lanes> Observer<L> for Unobserved {}
+
+/// One cycle as an observer sees it: what was sensed (after any deafening) and done, and the
+/// world and rules after it.
+struct Seen<'a, L: Lanes> {
+    readings: &'a [[L; READINGS]; 2],
+    wheels: &'a [[L; 2]; 2],
+    speakers: &'a [L::Mask; 2],
+    sc: &'a [L::Mask; 2],
+    during_two: L::Mask,
+    mc: &'a Mc<L>,
+    body: &'a Body<L>,
+    rules: &'a Rules<L>,
+    outcomes: &'a rules::Outcomes,
+}
+
+/// The record of lane `k`'s trial in `environment`, which has ended with `outcome`.
+fn trial_record<L: Lanes>(
+    k: usize,
+    s: &Setup,
+    body: &Body<L>,
+    rules: &Rules<L>,
+    scores: &Scores<L>,
+    environment: Environment,
+    outcome: Outcome,
+) -> TrialRecord {
+    let started_two = L::bits(body.phase_two) >> k & 1 != 0;
+    let state = rules.state(k, Some(outcome), started_two);
+    let scorer = scores.scorer(k, s.fitness, environment, &state, started_two);
+    let (phase_two_cycles, sc_correct) = scores.phase_two_counts(k);
+    TrialRecord {
+        environment,
+        outcome,
+        cycles: state.cycle,
+        score: scorer.score(&state),
+        start_sides: state.start_sides,
+        phase_two_cycles,
+        sc_correct,
+    }
+}
+
 /// The bookkeeping of one lane, kept in scalars.
 #[derive(Debug, Clone)]
 struct Slot {
@@ -267,7 +318,7 @@ impl<'s, L: Lanes> Engine<'s, L> {
     /// One cycle of every lane (sense, MC, MM, move, the rules, the scores); returns the lanes
     /// whose trial ended.
     #[inline(always)]
-    fn cycle(&mut self) -> u32 {
+    fn cycle<O: Observer<L>>(&mut self, observer: &mut O) -> u32 {
         let f = &self.s.fixed;
         let zero = L::splat(0.0);
         let mut r = [
@@ -306,22 +357,43 @@ impl<'s, L: Lanes> Engine<'s, L> {
         self.last = self.rules.after_step(f, &self.s.rules, &mut self.body);
         self.scores
             .after_cycle(&self.s.fitness, f, &self.body, &self.rules, during_two, sc);
+        observer.cycle(&Seen {
+            readings: &r,
+            wheels: &wheels,
+            speakers: &speakers,
+            sc: &sc,
+            during_two,
+            mc: &self.mc,
+            body: &self.body,
+            rules: &self.rules,
+            outcomes: &self.last,
+        });
         self.last.any()
     }
 
     #[inline(always)]
-    fn run(mut self, jobs: &[Job], next: &AtomicUsize) -> Vec<(usize, Evaluation)> {
+    fn run(self, jobs: &[Job], next: &AtomicUsize) -> Vec<(usize, Evaluation)> {
+        self.run_observed(jobs, next, &mut Unobserved)
+    }
+
+    #[inline(always)]
+    fn run_observed<O: Observer<L>>(
+        mut self,
+        jobs: &[Job],
+        next: &AtomicUsize,
+        observer: &mut O,
+    ) -> Vec<(usize, Evaluation)> {
         let mut results = Vec::new();
         for k in 0..L::WIDTH {
-            self.start_job(k, jobs, next, &mut results);
+            self.start_job(k, jobs, next, &mut results, observer);
         }
         let mut active = self.active();
         while active != 0 {
-            let ended = self.cycle() & active;
+            let ended = self.cycle(observer) & active;
             if ended != 0 {
                 for k in 0..L::WIDTH {
                     if ended >> k & 1 != 0 {
-                        self.end_trial(k, jobs, next, &mut results);
+                        self.end_trial(k, jobs, next, &mut results, observer);
                     }
                 }
                 active = self.active();
@@ -340,12 +412,13 @@ impl<'s, L: Lanes> Engine<'s, L> {
 
     /// Lane `k` takes the next job with trials, if any is left.
     #[inline(always)]
-    fn start_job(
+    fn start_job<O: Observer<L>>(
         &mut self,
         k: usize,
         jobs: &[Job],
         next: &AtomicUsize,
         results: &mut Vec<(usize, Evaluation)>,
+        observer: &mut O,
     ) {
         self.slots[k] = None;
         loop {
@@ -371,20 +444,21 @@ impl<'s, L: Lanes> Engine<'s, L> {
                     .config
                     .oracle_trials(job.key.generation, job.order.len()),
             });
-            self.begin_trial(k, job, true);
+            self.begin_trial(k, job, true, observer);
             return;
         }
     }
 
     /// Lane `k` begins its slot's current trial, the robots placed at random when `place`.
     #[inline(always)]
-    fn begin_trial(&mut self, k: usize, job: &Job, place: bool) {
+    fn begin_trial<O: Observer<L>>(&mut self, k: usize, job: &Job, place: bool, observer: &mut O) {
         let slot = self.slots[k].as_mut().expect("a lane with a job");
         let env = job.order[slot.trial];
         let mut stream = Stream::new(job.key.with_trial(slot.trial as u64));
         let poses = place.then(|| self.s.region.draw(&mut stream));
         self.streams.set(k, &stream);
         self.body.begin_trial(k, env, poses);
+        observer.trial_begins(k, slot.trial, env, &self.body);
         let at = both(|i| self.body.pose(i, k));
         let sides = at.map(Side::of);
         self.rules.begin(k, sides);
@@ -417,42 +491,31 @@ impl<'s, L: Lanes> Engine<'s, L> {
 
     /// Records lane `k`'s trial and starts what comes next.
     #[inline(always)]
-    fn end_trial(
+    fn end_trial<O: Observer<L>>(
         &mut self,
         k: usize,
         jobs: &[Job],
         next: &AtomicUsize,
         results: &mut Vec<(usize, Evaluation)>,
+        observer: &mut O,
     ) {
         let outcome = self.outcomes_of(k);
-        let started_two = L::bits(self.body.phase_two) >> k & 1 != 0;
-        let state = self.rules.state(k, outcome, started_two);
         let slot = self.slots[k].as_mut().expect("a lane with a job");
         let environment = jobs[slot.job].order[slot.trial];
-        let scorer = self
-            .scores
-            .scorer(k, self.s.fitness, environment, &state, started_two);
-        let (phase_two_cycles, sc_correct) = self.scores.phase_two_counts(k);
-        slot.records.push(TrialRecord {
-            environment,
-            outcome,
-            cycles: state.cycle,
-            score: scorer.score(&state),
-            start_sides: state.start_sides,
-            phase_two_cycles,
-            sc_correct,
-        });
+        let (s, body, rules, scores) = (self.s, &self.body, &self.rules, &self.scores);
+        let record = trial_record(k, s, body, rules, scores, environment, outcome);
+        slot.records.push(record);
         slot.trial += 1;
         let job = &jobs[slot.job];
         if slot.trial < job.order.len() {
-            self.begin_trial(k, job, outcome != Outcome::Success);
+            self.begin_trial(k, job, outcome != Outcome::Success, observer);
             return;
         }
         let slot = self.slots[k].take().expect("a lane with a job");
         let trials = slot.records;
         let fitness = trials.iter().map(|t| t.score.f).sum::<f64>() / trials.len() as f64;
         results.push((slot.job, Evaluation { fitness, trials }));
-        self.start_job(k, jobs, next, results);
+        self.start_job(k, jobs, next, results, observer);
     }
 
     fn outcomes_of(&self, k: usize) -> Outcome {

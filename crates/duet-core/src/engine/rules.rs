@@ -94,7 +94,7 @@ impl<L: Lanes> Rules<L> {
     }
 
     /// Lane `k`'s state as the scalar rules hold it, for the trial's score.
-    pub fn state(&self, k: usize, outcome: Outcome, body_phase_two: bool) -> TrialState {
+    pub fn state(&self, k: usize, outcome: Option<Outcome>, body_phase_two: bool) -> TrialState {
         let lane = |m: L::Mask| L::bits(m) >> k & 1 != 0;
         TrialState {
             cycle: self.cycle.lane(k) as u32,
@@ -109,8 +109,15 @@ impl<L: Lanes> Rules<L> {
             zone_done: both(|i| lane(self.zone_done[i])),
             arms_touched: both(|i| lane(self.west[i]) as u8 | (lane(self.east[i]) as u8) << 1),
             phase_two_start: body_phase_two.then(|| self.phase_two_start.lane(k) as u32),
-            outcome: Some(outcome),
+            outcome,
         }
+    }
+
+    /// Lane `k`'s trial begins in phase 2, both zones done (a scene set up by hand).
+    pub fn begin_in_phase_two(&mut self, k: usize) {
+        let lane = L::from_bits(1 << k);
+        self.zone_done = both(|i| lane | self.zone_done[i]);
+        self.phase_two_start = L::select(lane, L::splat(0.0), self.phase_two_start);
     }
 
     /// The rules applied to the world after a step (`TrialState::after_step`).
@@ -258,6 +265,23 @@ impl<L: Lanes> Scores<L> {
         clear(&mut self.widest);
         clear(&mut self.phase_two_cycles);
         self.beyond = !lane & self.beyond;
+    }
+
+    /// Lane `k` scores its trial from phase 2 on, as if it had just switched.
+    pub fn begin_in_phase_two(
+        &mut self,
+        k: usize,
+        p: &FitnessParams,
+        f: &Fixed,
+        body: &Body<L>,
+        rules: &Rules<L>,
+    ) {
+        let lane = L::from_bits(1 << k);
+        for i in 0..2 {
+            let d0 = self.approach(p, f, body, rules, i);
+            self.phase_two_d0[i] = L::select(lane, d0, self.phase_two_d0[i]);
+            self.phase_two_dmin[i] = L::select(lane, d0, self.phase_two_dmin[i]);
+        }
     }
 
     /// Lane `k`'s accumulators, for its trial in `environment`, as the scalar scorer holds them.

@@ -21,6 +21,15 @@ impl Pose {
         }
     }
 
+    /// A pose as the engine holds it, its direction already worked out from `heading`.
+    pub(crate) fn from_parts(position: Vec2, heading: f64, dir: Vec2) -> Self {
+        Self {
+            position,
+            heading,
+            dir,
+        }
+    }
+
     pub fn heading(&self) -> f64 {
         self.heading
     }

@@ -25,6 +25,20 @@ pub(crate) struct Motion {
     pub(crate) additive_motor_noise: bool,
 }
 
+impl Motion {
+    pub(crate) fn new(config: &Config) -> Self {
+        Self {
+            wheel_separation: config.robot.wheel_separation,
+            max_wheel_speed: config.robot.max_wheel_speed,
+            dt: config.trial.dt,
+            motor_noise: config.noise.motor,
+            position_noise: config.noise.position,
+            noisy: config.noise.enabled,
+            additive_motor_noise: NoiseForm::parse(&config.noise.form) == Ok(NoiseForm::Additive),
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct World {
     pub arena: Arena,
@@ -57,16 +71,7 @@ impl World {
             door_axis: door.axis(0.0),
             door,
             sensors: Sensors::new(config),
-            motion: Motion {
-                wheel_separation: config.robot.wheel_separation,
-                max_wheel_speed: config.robot.max_wheel_speed,
-                dt: config.trial.dt,
-                motor_noise: config.noise.motor,
-                position_noise: config.noise.position,
-                noisy: config.noise.enabled,
-                additive_motor_noise: NoiseForm::parse(&config.noise.form)
-                    == Ok(NoiseForm::Additive),
-            },
+            motion: Motion::new(config),
             radius: config.robot.radius,
             environment,
             phase: Phase::One,

@@ -162,7 +162,7 @@ pub fn evaluate_group_with<C: Controller>(
             controllers.iter_mut().for_each(|c| c.trial_begins());
         }
         if let Some(t) = trace.as_deref_mut() {
-            t.begin_trial(seq.trial_index, &seq.world);
+            t.begin_trial(seq.trial_index, seq.world.poses);
         }
         let mut scorer = TrialScorer::begin(params, &seq);
         let sides = seq.trial.start_sides.map(side_index);

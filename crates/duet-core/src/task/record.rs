@@ -1,6 +1,6 @@
 //! Per-cycle traces of a sequence of trials, for analysis and replay.
 
-use crate::sim::{Environment, Pose, Readings, World};
+use crate::sim::{Environment, Pose, Readings};
 use crate::task::trial::Outcome;
 
 /// What a robot's controller held during a cycle (zeros when the robots are driven by hand).
@@ -42,7 +42,7 @@ pub struct Trace {
 }
 
 impl Trace {
-    pub fn begin_trial(&mut self, trial: u64, world: &World) {
-        self.start_poses.push((trial, world.poses));
+    pub fn begin_trial(&mut self, trial: u64, poses: [Pose; 2]) {
+        self.start_poses.push((trial, poses));
     }
 }
