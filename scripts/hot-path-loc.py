@@ -15,8 +15,12 @@ HOT_PATH = [
     "controller/ctrnn.rs", "controller/exp.rs", "controller/network.rs", "controller/reactive.rs",
     "task/trial.rs", "task/fitness.rs", "task/sequence.rs", "task/evaluation.rs", "task/episode.rs",
 ]
-# counted where they exist: the lane engine's files, and the exponential's later place
-OPTIONAL = ["engine/mod.rs", "engine/body.rs", "engine/brain.rs", "engine/rules.rs", "exp.rs"]
+# counted where they exist: the lane engine's files, the exponential's later place, and the
+# episodes' (moved from task/episode.rs when the scalar loop went)
+OPTIONAL = [
+    "engine/mod.rs", "engine/body.rs", "engine/brain.rs", "engine/rules.rs", "engine/single.rs",
+    "exp.rs", "drive/episode.rs",
+]
 
 
 def code_lines(path: Path) -> int:

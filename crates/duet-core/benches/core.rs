@@ -1,15 +1,17 @@
-//! `cargo bench -p duet-core`: one world cycle, one trial, one evaluation and one generation of
-//! the paper preset, on the same fixed population of evolved genotypes as `duet bench`.
+//! `cargo bench -p duet-core`: one cycle of the width-1 stepper driven by the reference
+//! controller, and one trial, one evaluation and one generation of the paper preset on the same
+//! fixed population of evolved genotypes as `duet bench`.
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use duet_core::controller::{Controller, Genotype, Network};
-use duet_core::engine::{evaluate_genotype, evaluate_population};
+use duet_core::controller::{Controller, Genotype, ScriptedController, ScriptedParams};
+use duet_core::drive::scripted::fitted;
+use duet_core::engine::{evaluate_genotype, evaluate_population, Single};
 use duet_core::evolution::Evolution;
 use duet_core::rng::StreamKey;
 use duet_core::sim::{Environment, Phase};
-use duet_core::task::{evaluate_group, generation_order, Sequence};
+use duet_core::task::generation_order;
 use duet_core::Config;
 
 const POPULATION: &[u8] = include_bytes!("../../../python/acoustic_duet/data/bench_population.f64");
@@ -26,35 +28,34 @@ fn benches(c: &mut Criterion) {
     let mut group = c.benchmark_group("paper");
     group.throughput(Throughput::Elements(2));
     group.bench_function("world_cycle", |b| {
-        let net = Network::from_genotype(&pop[0], &config);
-        let mut robots = [net, net];
-        let mut seq = Sequence::new(
+        let robot = ScriptedController::new(fitted(&config, ScriptedParams::default()));
+        let mut robots = [robot.clone(), robot];
+        let mut single = Single::new(
             &config,
             StreamKey::new(1, 0, 0, 0),
             Environment::E10,
-            Phase::Two,
+            Phase::One,
         );
         b.iter(|| {
-            let r = seq.sense();
-            let (a0, a1) = (robots[0].act(&r[0]), robots[1].act(&r[1]));
-            if seq
-                .step(&[a0.wheels, a1.wheels], [a0.speaker, a1.speaker])
-                .is_some()
-            {
-                seq.next_trial(Environment::E10);
+            let r = single.sense();
+            let [a0, a1] = ScriptedController::act_both(&mut robots, &r, None);
+            let (wheels, speakers) = ([a0.wheels, a1.wheels], [a0.speaker, a1.speaker]);
+            if single.step(&wheels, speakers, [a0.sc, a1.sc]).is_some() {
+                single.next_trial(Environment::E10);
+                robots.iter_mut().for_each(|r| r.trial_begins());
             }
         })
     });
     group.throughput(Throughput::Elements(1));
     group.bench_function("trial", |b| {
-        let net = Network::from_genotype(&pop[0], &config);
         b.iter(|| {
-            black_box(evaluate_group(
+            black_box(evaluate_genotype(
                 &config,
-                &mut [net, net],
-                StreamKey::new(1, 0, 0, 0),
+                &pop[0],
+                1,
+                0,
+                0,
                 &[Environment::E01],
-                None,
             ))
         })
     });

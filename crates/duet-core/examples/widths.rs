@@ -1,13 +1,13 @@
-//! Robot-cycles per second of one thread at each lane width, beside the loop of 0.2.6, on the
-//! bench population's evaluations of one generation, in alternating rounds:
+//! Robot-cycles per second of one thread at each lane width, on the bench population's
+//! evaluations of one generation, in alternating rounds, each width checked against width 1:
 //! `cargo run --release --example widths -- [ROUNDS]`.
 
 use std::time::Instant;
 
-use duet_core::controller::{decode, genotypes_from_le_bytes, Network};
+use duet_core::controller::{decode, genotypes_from_le_bytes};
 use duet_core::engine::{evaluate_at, Job};
 use duet_core::rng::StreamKey;
-use duet_core::task::{evaluate_group, generation_order, Evaluation};
+use duet_core::task::{generation_order, Evaluation};
 use duet_core::Config;
 
 fn main() {
@@ -36,44 +36,24 @@ fn main() {
             .map(|t| 2 * t.cycles as u64)
             .sum()
     };
-    let mut names = vec!["0.2.6 loop".to_string()];
-    names.extend(
-        duet_core::engine::WIDTHS
-            .iter()
-            .map(|w| format!("{w} lanes")),
-    );
+    let names: Vec<String> = duet_core::engine::WIDTHS
+        .iter()
+        .map(|w| format!("{w} lanes"))
+        .collect();
     let mut rates = vec![Vec::new(); names.len()];
-    let scalar_loop = || -> Vec<Evaluation> {
-        population
-            .iter()
-            .enumerate()
-            .map(|(i, g)| {
-                let net = Network::from_genotype(g, &config);
-                let key = StreamKey::new(1, 1000, i as u64, 0);
-                evaluate_group(&config, &mut [net, net], key, &order, None)
-            })
-            .collect()
-    };
-    // `widths ROUNDS W` runs width W alone (0: the 0.2.6 loop), for a profiler
     if let Some(width) = only {
         for _ in 0..rounds {
-            if width == 0 {
-                std::hint::black_box(scalar_loop());
-            } else {
-                std::hint::black_box(evaluate_at(width, &config, &jobs));
-            }
+            std::hint::black_box(evaluate_at(width, &config, &jobs));
         }
         return;
     }
+    let one = evaluate_at(1, &config, &jobs);
     for _ in 0..rounds {
-        let start = Instant::now();
-        let old = scalar_loop();
-        rates[0].push(cycles(&old) as f64 / start.elapsed().as_secs_f64());
         for (w, &width) in duet_core::engine::WIDTHS.iter().enumerate() {
             let start = Instant::now();
-            let new = evaluate_at(width, &config, &jobs);
-            rates[w + 1].push(cycles(&new) as f64 / start.elapsed().as_secs_f64());
-            assert_eq!(new, old, "{width} lanes");
+            let got = evaluate_at(width, &config, &jobs);
+            rates[w].push(cycles(&got) as f64 / start.elapsed().as_secs_f64());
+            assert_eq!(got, one, "{width} lanes");
         }
     }
     for (name, mut r) in names.into_iter().zip(rates) {

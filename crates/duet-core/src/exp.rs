@@ -278,35 +278,6 @@ pub fn exp(x: f64) -> f64 {
     exp_lane(x)
 }
 
-/// [`exp`] of each element, with the same bits, written lane by lane so that several are
-/// evaluated at once in vector registers.
-#[inline]
-pub fn exp_each<const N: usize>(x: [f64; N]) -> [f64; N] {
-    let mut out = [0.0; N];
-    let mut i = 0;
-    #[cfg(target_arch = "x86_64")]
-    while i + 2 <= N {
-        // SAFETY: SSE2 is part of every x86-64 processor, and `i + 2 <= N` keeps both lanes in
-        // the arrays
-        unsafe { sse2::exp_pair(x.as_ptr().add(i), out.as_mut_ptr().add(i)) };
-        i += 2;
-    }
-    while i < N {
-        out[i] = exp_lane(x[i]);
-        i += 1;
-    }
-    // lanes out of the table's range (rare) are redone afterwards, so the common path has no
-    // branch; the arithmetic above is harmless for any input
-    if !x.iter().all(|v| v.abs() <= 700.0) {
-        for (o, &v) in out.iter_mut().zip(&x) {
-            if !(v.abs() <= 700.0) {
-                *o = v.exp();
-            }
-        }
-    }
-    out
-}
-
 /// Rounds to nearest by the 1.5 * 2^52 trick: baseline x86-64 has no rounding instruction.
 const ROUND: f64 = 6_755_399_441_055_744.0;
 
@@ -335,15 +306,8 @@ pub(crate) mod sse2 {
     use super::{INV_STEP, ROUND, STEP_HI, STEP_LO, TWO_POW};
     use std::arch::x86_64::*;
 
-    /// # Safety
-    /// `x` must be readable and `out` writable for two f64.
-    #[inline(always)]
-    pub unsafe fn exp_pair(x: *const f64, out: *mut f64) {
-        _mm_storeu_pd(out, exp_lanes(_mm_loadu_pd(x)));
-    }
-
-    /// [`super::exp_each`] of two lanes of any value: lanes beyond +-700 (or NaN) are redone
-    /// one by one.
+    /// [`super::exp`] of two lanes of any value: lanes beyond +-700 (or NaN) are redone one
+    /// by one.
     ///
     /// # Safety
     /// Needs SSE2 only.
@@ -357,17 +321,6 @@ pub(crate) mod sse2 {
         _mm_storeu_pd(lanes.as_mut_ptr(), x);
         let e = lanes.map(super::exp);
         _mm_loadu_pd(e.as_ptr())
-    }
-
-    /// The logistic 1 / (1 + e^-x) of both lanes, by the operations of the scalar one.
-    ///
-    /// # Safety
-    /// Needs SSE2 only.
-    #[inline(always)]
-    pub unsafe fn sigmoid_pair(x: __m128d) -> __m128d {
-        let one = _mm_set1_pd(1.0);
-        let e = exp_pair_checked(_mm_xor_pd(x, _mm_set1_pd(-0.0)));
-        _mm_div_pd(one, _mm_add_pd(one, e))
     }
 
     /// [`super::exp`] of both lanes, which must lie in [-700, 700].
@@ -446,7 +399,7 @@ pub(crate) mod avx2 {
     }
 
     /// [`super::exp`] of four lanes of any value: the rare lanes beyond +-700 (or NaN) are
-    /// redone one by one, as [`super::exp_each`] does.
+    /// redone one by one.
     ///
     /// # Safety
     /// As [`exp_quad`].
@@ -466,24 +419,33 @@ pub(crate) mod avx2 {
 
 #[cfg(test)]
 mod tests {
-    use super::{exp, exp_each};
+    use super::exp;
 
+    #[cfg(target_arch = "x86_64")]
     #[test]
-    fn the_lane_form_gives_the_same_bits() {
-        for i in -70_000..=70_000 {
-            let x = [
-                i as f64 * 0.01 + 0.000_123_4,
-                -(i as f64) * 0.0037,
-                i as f64 * 1e-7,
-            ];
-            let each = exp_each(x);
-            for (a, b) in x.map(exp).iter().zip(each) {
-                assert_eq!(a.to_bits(), b.to_bits());
+    fn two_lanes_give_the_bits_of_one() {
+        fn pair(x: [f64; 2]) -> [f64; 2] {
+            use std::arch::x86_64::*;
+            let mut out = [0.0; 2];
+            // SAFETY: SSE2 is part of every x86-64 processor
+            unsafe {
+                let e = super::sse2::exp_pair_checked(_mm_loadu_pd(x.as_ptr()));
+                _mm_storeu_pd(out.as_mut_ptr(), e);
             }
+            out
         }
-        let mixed = exp_each([1.0, 1000.0, -1000.0, f64::NAN]);
-        assert_eq!(&mixed[..3], &[exp(1.0), f64::INFINITY, 0.0]);
-        assert!(mixed[3].is_nan());
+        for i in -70_000..=70_000 {
+            let x = [i as f64 * 0.01 + 0.000_123_4, -(i as f64) * 0.0037];
+            assert_eq!(
+                pair(x).map(f64::to_bits),
+                x.map(|v| exp(v).to_bits()),
+                "{x:?}"
+            );
+        }
+        let mixed = [pair([1.0, 1000.0]), pair([-1000.0, f64::NAN])];
+        assert_eq!(mixed[0], [exp(1.0), f64::INFINITY]);
+        assert_eq!(mixed[1][0], 0.0);
+        assert!(mixed[1][1].is_nan());
     }
 
     #[cfg(target_arch = "x86_64")]

@@ -750,6 +750,7 @@ mod sse2 {
     #[derive(Clone, Copy, Debug)]
     pub struct F64x2(__m128d);
 
+    #[cfg(test)]
     impl F64x2 {
         #[inline(always)]
         pub fn new(lanes: [f64; 2]) -> Self {

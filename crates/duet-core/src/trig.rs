@@ -4,7 +4,7 @@
 // the constants are written to the last digit of their source on purpose
 #![allow(clippy::excessive_precision)]
 
-use crate::lanes::{F64x2, Lane, Lanes};
+use crate::lanes::{Lane, Lanes};
 
 const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 /// pi/2 in two parts: the first has 33 significant bits, so n * PIO2_HI is exact for small n.
@@ -114,24 +114,9 @@ pub(crate) fn sin_cos_lanes<L: Lanes>(x: L) -> (L, L) {
     (sin, cos)
 }
 
-/// [`sin_cos`] of two angles, with the same bits, both in one pair of lanes.
-#[inline(always)]
-pub fn sin_cos_pair(x: [f64; 2]) -> [(f64, f64); 2] {
-    if x[0].abs() <= FAST_LIMIT && x[1].abs() <= FAST_LIMIT {
-        let (shifted, hi, lo) = reduce(F64x2::new(x));
-        let (shifted, s, c) = (
-            shifted.lanes(),
-            kernel_sin(hi, lo).lanes(),
-            kernel_cos(hi, lo).lanes(),
-        );
-        return [0, 1].map(|i| by_quadrant(shifted[i], s[i], c[i]));
-    }
-    x.map(sin_cos)
-}
-
 #[cfg(test)]
 mod tests {
-    use super::{sin_cos, sin_cos_lanes, sin_cos_pair};
+    use super::{sin_cos, sin_cos_lanes};
     use crate::lanes::{F64x2, Lanes};
 
     #[test]
@@ -169,21 +154,6 @@ mod tests {
         // in units of the larger operand's last place, floored at that of 2^-60
         let scale = a.abs().max(b.abs()).max(f64::powi(2.0, -60));
         (a - b).abs() / (scale * f64::EPSILON)
-    }
-
-    #[test]
-    fn the_pair_gives_the_bits_of_two_single_calls() {
-        let bits = |(s, c): (f64, f64)| (s.to_bits(), c.to_bits());
-        for i in -400_000..=400_000 {
-            let x = [i as f64 * 1.6e-5 + 0.000_000_123_4, -(i as f64) * 7.9e-6];
-            let pair = sin_cos_pair(x);
-            for k in 0..2 {
-                assert_eq!(bits(pair[k]), bits(sin_cos(x[k])), "{}", x[k]);
-            }
-        }
-        let wide = sin_cos_pair([100.0, 0.5]);
-        assert_eq!(bits(wide[0]), bits(100f64.sin_cos()));
-        assert_eq!(bits(wide[1]), bits(sin_cos(0.5)));
     }
 
     #[test]

@@ -3,12 +3,10 @@
 
 pub mod ctrnn;
 pub mod genotype;
-pub mod network;
 pub mod reactive;
 pub mod scripted;
 
 pub use genotype::{decode, genotypes_from_le_bytes, Decoded, Genotype, GENOTYPE_LENGTH};
-pub use network::Network;
 pub use scripted::{ScSignal, ScriptedController, ScriptedParams, Strategy};
 
 use crate::sim::Readings;

@@ -501,9 +501,9 @@ impl Batch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::{Controller, Network, ScriptedController};
+    use crate::controller::{Controller, ScriptedController};
     use crate::drive::scripted::fitted;
-    use crate::engine::evaluate_group;
+    use crate::engine::{evaluate_genotypes, evaluate_group, Brains};
     use crate::sim::Rotation;
 
     use crate::task::evaluation::tests::evolved;
@@ -513,25 +513,45 @@ mod tests {
         [robot.clone(), robot]
     }
 
-    /// Drives an episode with `controllers` as an evaluation drives them; returns the trials'
+    /// Both robots' brains, as an evaluation drives them.
+    trait Pair {
+        fn act(&mut self, readings: &[Readings; 2]) -> [Action; 2];
+        fn trial_begins(&mut self) {}
+    }
+
+    impl<C: Controller> Pair for [C; 2] {
+        fn act(&mut self, readings: &[Readings; 2]) -> [Action; 2] {
+            C::act_both(self, readings, None)
+        }
+        fn trial_begins(&mut self) {
+            self.iter_mut().for_each(|c| c.trial_begins());
+        }
+    }
+
+    impl Pair for Brains {
+        fn act(&mut self, readings: &[Readings; 2]) -> [Action; 2] {
+            Brains::act(self, readings, None)
+        }
+    }
+
+    /// Drives an episode with `brains` as an evaluation drives them; returns the trials'
     /// records and the rewards of every step.
-    fn play<C: Controller>(
+    fn play(
         config: &Config,
-        controllers: &mut [C; 2],
+        brains: &mut impl Pair,
         key: StreamKey,
         plan: &Plan,
     ) -> (Vec<TrialRecord>, Vec<f64>) {
-        controllers.iter_mut().for_each(|c| c.reset());
         let mut episode = Episode::new(config, key, plan);
         let (mut trials, mut rewards) = (Vec::new(), Vec::new());
         while !episode.is_done() {
-            let actions = C::act_both(controllers, episode.readings(), None);
+            let actions = brains.act(episode.readings());
             let report = episode.step(&actions).unwrap();
             rewards.push(report.reward);
             if let Some(t) = report.trial_end {
                 trials.push(t);
                 if !report.done {
-                    controllers.iter_mut().for_each(|c| c.trial_begins());
+                    brains.trial_begins();
                 }
             } else {
                 assert_eq!(report.reward, 0.0);
@@ -569,11 +589,11 @@ mod tests {
             successes > 20,
             "the reference controller succeeds: {successes} of 30"
         );
+        // the evolved network, driven from outside, scores what the lane loop gives it
         for (n, genes) in evolved(6).iter().enumerate() {
-            let net = Network::from_genotype(genes, &config);
             let key = StreamKey::new(1, 2, n as u64, 0);
-            let (trials, _) = play(&config, &mut [net, net], key, &plan);
-            let evaluation = evaluate_group(&config, &mut [net, net], key, &order, None);
+            let (trials, _) = play(&config, &mut Brains::new(&config, genes), key, &plan);
+            let evaluation = &evaluate_genotypes(&config, &[(genes, n as u64)], 1, 2, &order)[0];
             assert_eq!(trials, evaluation.trials, "evolved genotype {n}");
         }
     }
@@ -582,21 +602,20 @@ mod tests {
     fn the_oracles_score_the_category_whatever_sc_the_agents_give() {
         let genes = evolved(1)[0];
         let order = [Environment::E01, Environment::E11, Environment::E10];
-        let key = StreamKey::new(4, 0, 0, 0);
         for source in ["oracle", "oracle_phase2"] {
             let mut config = Config::default();
             config.controller.sc_source = source.to_string();
-            let net = Network::from_genotype(&genes, &config);
-            let evaluation = evaluate_group(&config, &mut [net, net], key, &order, None);
+            let evaluation = &evaluate_genotypes(&config, &[(&genes, 0)], 4, 0, &order)[0];
             // the oracle's network sees the oracle's Sc; the episode's agents say the opposite
-            let mut nets = [net, net];
+            let mut brains = Brains::new(&config, &genes);
+            let key = StreamKey::new(4, 0, 0, 0);
             let mut episode = Episode::new(&config, key, &Plan::Order(order.to_vec()));
             let mut trials = Vec::new();
             while !episode.is_done() {
                 let single = episode.single();
                 let truth = single.environment().rotation() == Rotation::Anticlockwise;
                 let sc = truth && (source == "oracle" || single.phase() == Phase::Two);
-                let mut actions = Network::act_both(&mut nets, episode.readings(), Some(sc));
+                let mut actions = brains.act(episode.readings(), Some(sc));
                 actions.iter_mut().for_each(|a| a.sc = !sc);
                 trials.extend(episode.step(&actions).unwrap().trial_end);
             }

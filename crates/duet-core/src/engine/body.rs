@@ -1,15 +1,16 @@
 //! The world of one evaluation per lane: both robots, the door, the sensors and a cycle's
-//! motion (MODEL 2-3). Each `if` of the scalar world is a select that every lane computes on
-//! both sides, and each early exit a test of whether any lane still needs the rest, so every
-//! lane does the scalar's operations in the scalar's order.
+//! motion (MODEL 2-3), the only place they are computed. Each `if` of the model is a select
+//! that every lane computes on both sides, and each early exit a test of whether any lane
+//! still needs the rest, so every lane does one evaluation's operations in the same order at
+//! any width.
 
 use crate::config::Config;
 use crate::geometry::Vec2;
 use crate::lanes::{both, Lanes};
 use crate::rng::LaneStreams;
+use crate::sim::robot::Motion;
 use crate::sim::sensors::Sensors;
 use crate::sim::sensors::{AL1, FS, IR1, READINGS, SI};
-use crate::sim::world::Motion;
 use crate::sim::{Arena, Door, Environment, Pose, Side};
 use crate::trig::sin_cos_lanes;
 
@@ -113,7 +114,7 @@ pub(super) fn max<L: Lanes>(a: L, b: L) -> L {
     L::select(a.gt(b), a, b)
 }
 
-/// Where along the bar lying along `axis` the point nearest `p` is (`nearest_s`).
+/// Where along the bar lying along `axis` the point nearest `p` is.
 #[inline(always)]
 pub(super) fn along_bar<L: Lanes>(door: &Door, axis: [L; 2], p: [L; 2]) -> L {
     clamp_between(
@@ -123,7 +124,7 @@ pub(super) fn along_bar<L: Lanes>(door: &Door, axis: [L; 2], p: [L; 2]) -> L {
     )
 }
 
-/// Distance from `p` to the bar lying along `axis` (`CentredSegment::distance`).
+/// Distance from `p` to the bar lying along `axis`.
 #[inline(always)]
 pub(super) fn bar_distance<L: Lanes>(door: &Door, axis: [L; 2], p: [L; 2]) -> L {
     let s = along_bar(door, axis, p);
@@ -137,7 +138,9 @@ fn from_angle<L: Lanes>(angle: L) -> [L; 2] {
     [c, s]
 }
 
-/// What one robot's IR rays can meet, lane by lane ([`crate::sim::sensors`], `RayScene`).
+/// What one robot's IR rays can meet from where it stands: a ray reads 0 beyond `reach` from
+/// the centre, so only obstacles within it are cast at, and skipping one leaves t = reach,
+/// which is what min(reach, its hit) would have given.
 struct RayScene<L: Lanes> {
     reach: f64,
     near_wall: L::Mask,
@@ -305,7 +308,7 @@ impl<L: Lanes> Body<L> {
     }
 
     /// Lane `k` begins a trial in `env` with the robots placed at `poses`, or where they
-    /// stand: phase 1, the door shut and nothing pressed (`TrialState::begin`); the speakers
+    /// stand: phase 1, the door shut and nothing pressed; the speakers
     /// keep their last state.
     #[inline(always)]
     pub fn begin_trial(&mut self, k: usize, env: Environment, poses: Option<[Pose; 2]>) {
@@ -381,8 +384,9 @@ impl<L: Lanes> Body<L> {
         )
     }
 
-    /// Robot `i`'s nine readings; each lane draws its noise from its own stream, in the
-    /// scalar's order.
+    /// Robot `i`'s nine readings (MODEL 3.3-3.4); each lane draws its noise from its own
+    /// stream, IR rays first, then the lights. A zero reading stays zero under multiplicative
+    /// noise and draws nothing; additive noise reaches every reading.
     #[inline(always)]
     pub fn read(&self, f: &Fixed, i: usize, streams: &mut LaneStreams<L>) -> [L; READINGS] {
         let k = L::splat;
@@ -495,7 +499,7 @@ impl<L: Lanes> Body<L> {
         [dx, dy, dh]
     }
 
-    /// How robot `i` commanding (dx, dy) presses on the bar (`Door::press`).
+    /// How robot `i` commanding (dx, dy) presses on the bar (MODEL 2.4).
     #[inline(always)]
     fn press(&self, door: &Door, i: usize, d: [L; 2]) -> Press<L> {
         let k = L::splat;
@@ -524,7 +528,9 @@ impl<L: Lanes> Body<L> {
         }
     }
 
-    /// `Door::with_friction` where robot `i` presses.
+    /// A pressing robot's displacement after contact friction (MODEL 2.9): its motion along
+    /// the bar is cut by `friction` times its motion into the bar, so that within the friction
+    /// cone it does not slide.
     #[inline(always)]
     fn with_friction(&self, door: &Door, p: &Press<L>, d: [L; 2]) -> [L; 2] {
         let k = L::splat;
@@ -540,7 +546,10 @@ impl<L: Lanes> Body<L> {
         ]
     }
 
-    /// The door's angle after this cycle's presses (`Door::turn`), in the lanes of `turning`.
+    /// The door's angle after this cycle's presses, in the lanes of `turning`. It turns only
+    /// when both robots press with the torque sign the rotation allows and, with a hinge
+    /// threshold, far enough from the pivot together; as far as the slower contact point goes,
+    /// never past `max_angle` and never sweeping into a robot's body.
     #[inline(always)]
     fn turn(&self, door: &Door, turning: L::Mask, presses: &[Press<L>; 2]) -> L {
         let k = L::splat;
@@ -589,7 +598,8 @@ impl<L: Lanes> Body<L> {
         result
     }
 
-    /// `Door::slide`: off the bar by the clearance where `p` is too close to it.
+    /// Off the bar by the clearance where `p` is too close to it: the motion into the bar is
+    /// removed, so a robot slides along (MODEL 2.6).
     #[inline(always)]
     fn slide(&self, door: &Door, p: [L; 2]) -> [L; 2] {
         let k = L::splat;
@@ -606,7 +616,9 @@ impl<L: Lanes> Body<L> {
         ]
     }
 
-    /// Where robot `i` heading for `target` ends up (`World::reachable`).
+    /// Where robot `i` heading for `target` ends up: slid along the door, kept out of the other
+    /// robot and stopped at the walls (touching one is a crash, judged by the rules), or left
+    /// where it was when these cannot all be met.
     #[inline(always)]
     fn reachable(&self, f: &Fixed, i: usize, target: [L; 2]) -> [L; 2] {
         let k = L::splat;
@@ -674,7 +686,7 @@ impl<L: Lanes> Body<L> {
         result
     }
 
-    /// One cycle (`World::step`): both displacements, the door, robot 0, robot 1, the turns.
+    /// One cycle (MODEL 2.4): both displacements, the door, robot 0, robot 1, the turns.
     #[inline(always)]
     pub fn step(
         &mut self,
@@ -731,7 +743,7 @@ impl<L: Lanes> Body<L> {
     }
 }
 
-/// `geometry::wrap_near` lane by lane.
+/// An angle at most one turn outside (-pi, pi] back into it, lane by lane.
 #[inline(always)]
 fn wrap_near<L: Lanes>(a: L) -> L {
     use std::f64::consts::{PI, TAU};
@@ -754,7 +766,7 @@ fn noisy<L: Lanes>(value: L, amplitude: f64, streams: &mut LaneStreams<L>) -> L 
     L::select(draw, unit_clamp(value * factor), value)
 }
 
-/// Additive noise on IR1..IR5 and AL1, AL2 (`Sensors::add_noise`).
+/// Additive noise on IR1..IR5 and AL1, AL2, each reading clipped to [0, 1] again.
 #[inline(always)]
 fn add_noise<L: Lanes>(s: &Sensors, out: &mut [L; READINGS], streams: &mut LaneStreams<L>) {
     let k = L::splat;
@@ -762,5 +774,195 @@ fn add_noise<L: Lanes>(s: &Sensors, out: &mut [L; READINGS], streams: &mut LaneS
         let amplitude = if j < 5 { s.ir_noise } else { s.light_noise };
         let noise = k(amplitude) * (k(2.0) * streams.uniform(L::every(true)) - k(1.0));
         out[IR1 + j] = unit_clamp(out[IR1 + j] + noise);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::{Stream, StreamKey};
+
+    #[test]
+    fn the_clamps_are_the_plain_comparisons_bit_for_bit() {
+        let plain = |x: f64, lo: f64, hi: f64| {
+            if x < lo {
+                lo
+            } else if x > hi {
+                hi
+            } else {
+                x
+            }
+        };
+        for x in [
+            3.5,
+            -3.5,
+            2.0,
+            1.0,
+            0.75,
+            0.0,
+            -0.0,
+            -0.25,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
+            assert_eq!(unit_clamp(x).to_bits(), plain(x, 0.0, 1.0).to_bits(), "{x}");
+            let got = clamp_between(x, -2.0, 2.0);
+            assert_eq!(got.to_bits(), plain(x, -2.0, 2.0).to_bits(), "{x}");
+        }
+        assert!(unit_clamp(f64::NAN).is_nan());
+        assert_eq!(
+            clamp_between(-1.0, -0.0, 0.0).to_bits(),
+            (-0.0f64).to_bits()
+        );
+    }
+
+    #[test]
+    fn bar_distance_inside_and_past_the_tips() {
+        let door = Door::new(&Config::default());
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        let flat = [1.0, 0.0];
+        assert!(close(bar_distance(&door, flat, [10.0, 3.0]), 3.0));
+        assert!(close(bar_distance(&door, flat, [27.0, 4.0]), 5.0));
+        assert!(close(along_bar(&door, flat, [-30.0, 1.0]), -24.0));
+        let up = Vec2::from_angle(std::f64::consts::FRAC_PI_2);
+        assert!(close(bar_distance(&door, [up.x, up.y], [2.0, 10.0]), 2.0));
+    }
+
+    /// Distance along a ray to a circle from a point outside it (`oc` = origin - centre, `c` =
+    /// |oc|^2 - radius^2), if it hits with t >= 0: the textbook form, branch by branch.
+    fn ray_circle_from(oc: Vec2, c: f64, dir: Vec2) -> Option<f64> {
+        let b = oc.dot(dir);
+        if b > 0.0 && c > 0.0 {
+            return None;
+        }
+        let disc = b * b - c;
+        if disc < 0.0 {
+            return None;
+        }
+        let root = disc.sqrt();
+        let near = -b - root;
+        if near >= 0.0 {
+            Some(near)
+        } else if -b + root >= 0.0 {
+            Some(0.0)
+        } else {
+            None
+        }
+    }
+
+    /// The slab test of a ray against the bar in its own frame (along, across), thin axis
+    /// first; only a hit nearer than `limit` counts.
+    fn box_hit_in_frame(o: [f64; 2], d: [f64; 2], half: [f64; 2], limit: f64) -> Option<f64> {
+        if (o[1] > half[1] && d[1] >= 0.0) || (o[1] < -half[1] && d[1] <= 0.0) {
+            return None;
+        }
+        let (mut t_in, mut t_out) = (0.0f64, f64::INFINITY);
+        for k in [1, 0] {
+            if d[k].abs() < 1e-12 {
+                if o[k].abs() > half[k] {
+                    return None;
+                }
+            } else {
+                let a = (-half[k] - o[k]) / d[k];
+                let b = (half[k] - o[k]) / d[k];
+                let (near, far) = if a < b { (a, b) } else { (b, a) };
+                if near > t_in {
+                    t_in = near;
+                }
+                if far < t_out {
+                    t_out = far;
+                }
+            }
+            if t_in >= limit {
+                return None;
+            }
+        }
+        (t_in <= t_out).then_some(t_in)
+    }
+
+    /// The cast of a ray, branch by branch, with the textbook ray functions.
+    fn reference(s: &RayScene<f64>, dir: Vec2) -> f64 {
+        let mut t = s.reach;
+        if s.near_wall {
+            let wall = |d: f64, near: [bool; 2], to: [f64; 2]| {
+                if d > 1e-12 && near[0] {
+                    to[0] / d
+                } else if d < -1e-12 && near[1] {
+                    to[1] / d
+                } else {
+                    s.reach
+                }
+            };
+            let tx = wall(dir.x, [s.near[0], s.near[1]], [s.to[0], s.to[1]]);
+            let ty = wall(dir.y, [s.near[2], s.near[3]], [s.to[2], s.to[3]]);
+            t = t.min(tx.max(0.0)).min(ty.max(0.0));
+        }
+        if s.near_door {
+            let d = [
+                dir.x * s.axis[0] + dir.y * s.axis[1],
+                dir.x * s.normal[0] + dir.y * s.normal[1],
+            ];
+            if let Some(hit) = box_hit_in_frame(s.door_origin, d, s.door_half, t) {
+                t = hit;
+            }
+        }
+        if s.near_other {
+            let oc = Vec2::new(s.from_other[0], s.from_other[1]);
+            if let Some(hit) = ray_circle_from(oc, s.circle_c, dir) {
+                t = t.min(hit);
+            }
+        }
+        t
+    }
+
+    #[test]
+    fn the_ray_casts_give_the_bits_of_the_textbook_ray_functions() {
+        let c = Config::default();
+        let f = Fixed::new(&c);
+        let mut b = Body::<f64>::new();
+        let mut rng = Stream::new(StreamKey::new(7, 0, 0, 0));
+        let mut near = [0usize; 3];
+        for n in 0..200_000 {
+            // headings on multiples of 45 degrees give rays exactly along an axis
+            let heading = if n % 7 == 0 {
+                (rng.below(8) as f64) * std::f64::consts::FRAC_PI_4
+            } else {
+                rng.range(-3.2, 3.2)
+            };
+            let (x, y) = (rng.range(-19.0, 19.0), rng.range(-54.0, 54.0));
+            (b.x, b.y) = (
+                [x, x + rng.range(-25.0, 25.0)],
+                [y, y + rng.range(-25.0, 25.0)],
+            );
+            let h = Vec2::from_angle(heading);
+            b.dir[0] = [h.x, h.y];
+            let angle = if n % 3 == 0 {
+                0.0
+            } else {
+                rng.range(-0.2, 1.8)
+            };
+            let axis = Vec2::from_angle(angle);
+            (b.door_angle, b.axis) = (angle, [axis.x, axis.y]);
+            let scene = RayScene::new(&f, &b, 0);
+            near[0] += scene.near_wall as usize;
+            near[1] += scene.near_door as usize;
+            near[2] += scene.near_other as usize;
+            for (k, offset) in f.sensors.ir_offsets.iter().enumerate() {
+                let dir = Vec2::new(
+                    h.x * offset.x - h.y * offset.y,
+                    h.x * offset.y + h.y * offset.x,
+                );
+                let expected = reference(&scene, dir).to_bits();
+                assert_eq!(
+                    scene.distance(dir.x, dir.y).to_bits(),
+                    expected,
+                    "ray {k} of {n}"
+                );
+            }
+        }
+        assert!(
+            near.iter().all(|&m| m > 20_000),
+            "every obstacle tried often: {near:?}"
+        );
     }
 }

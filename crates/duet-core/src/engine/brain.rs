@@ -2,7 +2,7 @@
 //! lane holds its own genotype's parameters, and both robots of a lane share them.
 
 use crate::controller::ctrnn::NEURONS;
-use crate::controller::reactive::{Reactive, INPUTS};
+use crate::controller::reactive::INPUTS;
 use crate::controller::Decoded;
 use crate::lanes::Lanes;
 
@@ -20,7 +20,7 @@ pub(super) struct Mc<L: Lanes> {
     firing: [[L; NEURONS]; 2],
 }
 
-/// MM's parameters and what it fires at rest (see [`Reactive`]).
+/// MM's parameters and what it fires at rest (see `ReactiveParams::at_rest`).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Mm<L: Lanes> {
     weights: [[L; 2]; INPUTS],
@@ -61,7 +61,7 @@ impl<L: Lanes> Mc<L> {
             for j in 0..NEURONS {
                 self.y[r][j] = self.y[r][j].with_lane(k, 0.0);
             }
-            // as the scalar network's reset: the firing of potentials 0
+            // the firing of potentials 0, ready for the first step
             self.firing[r] = self.firing_of(&self.y[r]);
         }
     }
@@ -127,8 +127,7 @@ impl<L: Lanes> Mm<L> {
 
     #[inline(always)]
     pub fn install(&mut self, k: usize, d: &Decoded) {
-        let net = Reactive::new(d.mm);
-        let (at_zero, at_one, base) = net.at_rest();
+        let (at_zero, at_one, base) = d.mm.at_rest();
         let p = &d.mm;
         for j in 0..INPUTS {
             for m in 0..2 {
@@ -171,5 +170,115 @@ impl<L: Lanes> Mm<L> {
             wheels[m] = twice * (one / (one + (-y).exp())) - max;
         }
         wheels
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::ctrnn::{sigmoid, CtrnnParams};
+    use crate::controller::reactive::ReactiveParams;
+
+    fn mc(p: CtrnnParams) -> Mc<f64> {
+        let mut mc = Mc::new();
+        let d = Decoded {
+            mc: p,
+            mm: ReactiveParams::default(),
+        };
+        mc.install(0, &d, 0.1);
+        mc
+    }
+
+    fn mm(p: ReactiveParams) -> Mm<f64> {
+        let mut mm = Mm::new();
+        let d = Decoded {
+            mc: CtrnnParams::default(),
+            mm: p,
+        };
+        mm.install(0, &d);
+        mm
+    }
+
+    #[test]
+    fn one_step_of_mc_matches_a_hand_computation() {
+        let mut p = CtrnnParams {
+            tau: [1.0; NEURONS],
+            gain: 2.0,
+            ..Default::default()
+        };
+        p.weights[0][4] = 3.0; // neuron 1 -> neuron 5
+        p.weights[1][5] = -4.0; // neuron 2 -> neuron 6
+        p.bias = [0.5, 0.0, 0.0, 0.0, -1.0, 0.2];
+        let mut net = mc(p);
+        let (speaker, sc) = net.step(1, 1.0, 1.0);
+        // y starts at 0: firing_j = sigma(beta_j); y_i += 0.1 * (g I_i + sum_j w_ji firing_j)
+        let y5 = 0.1 * 3.0 * sigmoid(0.5);
+        let y6 = 0.1 * -4.0 * sigmoid(0.0);
+        let expected = [0.1 * 2.0, 0.1 * 2.0, 0.0, 0.0, y5, y6];
+        let y = net.potentials(1, 0);
+        for (a, b) in y.iter().zip(expected) {
+            assert!((a - b).abs() < 1e-15, "{y:?} vs {expected:?}");
+        }
+        assert_eq!(speaker, sigmoid(y5 - 1.0) >= 0.5);
+        assert_eq!(sc, sigmoid(y6 + 0.2) >= 0.5);
+        assert_eq!(
+            net.potentials(0, 0),
+            [0.0; NEURONS],
+            "the other robot is apart"
+        );
+    }
+
+    #[test]
+    fn a_slow_neuron_integrates_slowly() {
+        let mut net = mc(CtrnnParams {
+            tau: [100.0; NEURONS],
+            gain: 1.0,
+            ..Default::default()
+        });
+        net.step(0, 1.0, 0.0);
+        assert!((net.potentials(0, 0)[0] - 0.001).abs() < 1e-15);
+    }
+
+    #[test]
+    fn mm_matches_a_hand_computation_and_the_direct_sum() {
+        let mut p = ReactiveParams {
+            bias: -1.0,
+            gain: 3.0,
+            ..Default::default()
+        };
+        p.weights[2] = [2.0, -2.0]; // IR3
+        p.weights[7] = [0.0, 5.0]; // Sc
+        let mut sensed = [0.0; INPUTS - 1];
+        sensed[2] = 0.5;
+        let w = mm(p).wheels(&sensed, true, 6.5);
+        let f_ir3 = sigmoid(3.0 * 0.5 - 1.0);
+        let (y_left, y_right) = (2.0 * f_ir3, -2.0 * f_ir3 + 5.0 * sigmoid(3.0 - 1.0));
+        assert!((w[0] - (13.0 * sigmoid(y_left) - 6.5)).abs() < 1e-12);
+        assert!((w[1] - (13.0 * sigmoid(y_right) - 6.5)).abs() < 1e-12);
+        // the cached form against the plain sum over all eight inputs
+        let mut p = ReactiveParams {
+            bias: 0.7,
+            gain: 4.0,
+            ..Default::default()
+        };
+        for (j, w) in p.weights.iter_mut().enumerate() {
+            *w = [j as f64 - 3.5, 2.0 - j as f64 * 0.3];
+        }
+        let inputs = [0.0, 0.3, 1.0, 0.0, 0.9, 0.0, 0.45, 1.0];
+        let mut y = [0.0; 2];
+        for (j, &i) in inputs.iter().enumerate() {
+            let f = sigmoid(p.gain * i + p.bias);
+            y[0] += p.weights[j][0] * f;
+            y[1] += p.weights[j][1] * f;
+        }
+        let direct = y.map(|v| 13.0 * sigmoid(v) - 6.5);
+        let cached = mm(p).wheels(&inputs[..INPUTS - 1], true, 6.5);
+        assert!((direct[0] - cached[0]).abs() < 1e-12 && (direct[1] - cached[1]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn zero_weights_stand_still() {
+        let wheels = mm(ReactiveParams::default()).wheels(&[1.0; INPUTS - 1], true, 6.5);
+        assert_eq!(wheels, [0.0, 0.0]);
     }
 }

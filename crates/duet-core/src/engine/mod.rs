@@ -2,8 +2,9 @@
 //! (`lanes::Lanes`: 1, 2, 4 or 8 of them). Each lane is an independent evaluation of one genotype
 //! with its own random streams, phase and outcome; a lane whose trial ends starts its next
 //! trial, and a lane whose evaluation ends takes the next one, so lanes never wait on each
-//! other. Every lane computes its evaluation with the operations of the scalar model in the
-//! same order, so the results do not depend on the width.
+//! other. Every lane computes its evaluation with the same operations in the same order, so
+//! the results do not depend on the width; at width 1 ([`Single`]) the engine is also what
+//! runs episodes, the step-by-step simulation, the reference controller and traces.
 
 mod body;
 mod brain;
@@ -25,11 +26,12 @@ use crate::task::evaluation::{
     POST_EVALUATION_GENERATION,
 };
 use crate::task::fitness::{zone_gap, FitnessParams};
-use crate::task::sequence::PlacementRegion;
-use crate::task::trial::{Outcome, TrialRules};
+use crate::task::trial::{Outcome, PlacementRegion, TrialRules};
 use body::{Body, Fixed};
 use brain::{Mc, Mm};
 use rules::{Rules, Scores};
+#[cfg(test)]
+pub(crate) use single::Brains;
 pub use single::{evaluate_group, trace_sequence, Single};
 
 /// One evaluation to run: a network, cloned into both robots, through `order`; trial k draws
@@ -526,9 +528,8 @@ impl<'s, L: Lanes> Engine<'s, L> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::{decode, Genotype, Network};
-    use crate::task::evaluation::{evaluate_group_with, generation_order, tests::evolved};
-    use crate::task::{evaluate_group, Trace};
+    use crate::controller::{decode, Genotype};
+    use crate::task::evaluation::{generation_order, tests::evolved};
 
     /// Every number of an evaluation, as bits.
     fn bits(e: &Evaluation) -> Vec<u64> {
@@ -544,17 +545,6 @@ mod tests {
         out
     }
 
-    fn scalar(
-        config: &Config,
-        g: &Genotype,
-        key: StreamKey,
-        order: &[Environment],
-        iv: &Intervention,
-    ) -> Evaluation {
-        let net = Network::from_genotype(g, config);
-        evaluate_group_with(config, &mut [net, net], key, order, iv, None)
-    }
-
     struct At<'a>(&'a Setup, &'a [Job<'a>]);
 
     impl LaneKernel for At<'_> {
@@ -563,6 +553,11 @@ mod tests {
             let done = Engine::<L>::new(self.0).run(self.1, &AtomicUsize::new(0));
             in_job_order(self.1.len(), vec![done])
         }
+    }
+
+    /// The jobs' evaluations at width 1, the reference of every other width.
+    fn at_width_one(config: &Config, jobs: &[Job], iv: &Intervention) -> Vec<Evaluation> {
+        At(&Setup::new(config, iv), jobs).run::<f64>()
     }
 
     fn check(
@@ -580,15 +575,21 @@ mod tests {
                 order: &orders[i % orders.len()],
             })
             .collect();
-        let expected: Vec<Vec<u64>> = jobs
+        let reference = at_width_one(config, &jobs, iv);
+        let expected: Vec<Vec<u64>> = reference.iter().map(bits).collect();
+        // lanes whose trials end at different cycles, so that lanes begin trials and jobs at
+        // different times
+        let mut ends: Vec<u32> = reference
             .iter()
-            .zip(genotypes)
-            .map(|(j, g)| bits(&scalar(config, g, j.key, j.order, iv)))
+            .flat_map(|e| e.trials.iter().map(|t| t.cycles))
             .collect();
+        ends.sort_unstable();
+        ends.dedup();
+        assert!(ends.len() * 4 > jobs.len(), "trials ending at {ends:?}");
         let setup = Setup::new(config, iv);
         let at = At(&setup, &jobs);
         let widths: Vec<(usize, Vec<Evaluation>)> = {
-            let mut w = vec![(1, at.run::<f64>()), (2, at.run::<crate::lanes::F64x2>())];
+            let mut w = vec![(2, at.run::<crate::lanes::F64x2>())];
             #[cfg(target_arch = "x86_64")]
             if crate::cpu::avx2_available() {
                 w.push((4, at.run::<crate::lanes::F64x4>()));
@@ -606,11 +607,21 @@ mod tests {
     }
 
     #[test]
-    fn the_entry_points_give_the_bits_of_the_scalar_loop_traced_or_not() {
+    fn the_entry_points_and_a_traced_run_give_the_bits_of_width_one() {
         let config = Config::default();
         let order = generation_order(&config, 3, 5);
         let population = evolved(12);
         let engine = evaluate_population(&config, &population, 3, 5, &order);
+        let jobs: Vec<Job> = population
+            .iter()
+            .enumerate()
+            .map(|(n, g)| Job {
+                network: decode(g, &config.controller),
+                key: StreamKey::new(3, 5, n as u64, 0),
+                order: &order,
+            })
+            .collect();
+        assert_eq!(engine, at_width_one(&config, &jobs, &Intervention::NONE));
         let deaf = Intervention {
             deaf: [true, false],
             clamp_sc: Some(true),
@@ -619,24 +630,22 @@ mod tests {
         let post = post_evaluate(&config, &population[2], 3, 2, &deaf);
         let orders = all_orders();
         let mut phase_two_cycles = 0;
-        for (n, genes) in population.iter().enumerate() {
-            let net = Network::from_genotype(genes, &config);
-            let key = StreamKey::new(3, 5, n as u64, 0);
-            let mut trace = Trace::default();
-            let plain = evaluate_group(&config, &mut [net, net], key, &order, None);
-            let traced = evaluate_group(&config, &mut [net, net], key, &order, Some(&mut trace));
-            assert_eq!(plain, traced, "genotype {n}");
-            assert_eq!(plain, engine[n], "genotype {n}");
-            assert_eq!(plain.fitness.to_bits(), engine[n].fitness.to_bits());
-            assert!(trace.rows.len() as u32 == plain.trials.iter().map(|t| t.cycles).sum::<u32>());
-            phase_two_cycles += plain.trials.iter().map(|t| t.phase_two_cycles).sum::<u32>();
-        }
-        let net = Network::from_genotype(&population[2], &config);
         for (n, e) in post.iter().enumerate() {
-            let key = StreamKey::new(3, POST_EVALUATION_GENERATION, n as u64, 0);
-            let order = &orders[n / 2];
-            let scalar = evaluate_group_with(&config, &mut [net, net], key, order, &deaf, None);
-            assert_eq!(&scalar, e, "post-evaluation {n}");
+            let (traced, trace) =
+                trace_sequence(&config, &population[2], 3, n as u64, &orders[n / 2], &deaf);
+            assert_eq!(bits(&traced), bits(e), "post-evaluation {n}");
+            let cycles: u32 = e.trials.iter().map(|t| t.cycles).sum();
+            assert_eq!(trace.rows.len() as u32, cycles);
+            assert_eq!(trace.start_poses.len(), e.trials.len());
+            let last = trace.rows.iter().filter(|r| r.outcome.is_some());
+            let outcomes: Vec<_> = last.map(|r| r.outcome.unwrap()).collect();
+            assert_eq!(
+                outcomes,
+                e.trials.iter().map(|t| t.outcome).collect::<Vec<_>>()
+            );
+        }
+        for e in &engine {
+            phase_two_cycles += e.trials.iter().map(|t| t.phase_two_cycles).sum::<u32>();
         }
         assert!(
             phase_two_cycles > 5_000,
@@ -645,9 +654,10 @@ mod tests {
     }
 
     #[test]
-    fn every_width_gives_the_bits_of_the_scalar_evaluation() {
+    fn every_width_gives_the_bits_of_width_one() {
         let config = Config::default();
-        let genotypes = evolved(24);
+        let mut genotypes = evolved(24);
+        genotypes.extend(random(8, 4));
         let order = generation_order(&config, 3, 7);
         check(&config, &genotypes, &Intervention::NONE, &[order]);
     }
@@ -661,7 +671,7 @@ mod tests {
     }
 
     #[test]
-    fn every_width_gives_the_bits_of_the_scalar_evaluation_under_every_variant() {
+    fn every_width_gives_the_bits_of_width_one_under_every_variant_and_intervention() {
         let mut genotypes = evolved(6);
         genotypes.extend(random(4, 9));
         let orders: Vec<Vec<Environment>> = crate::task::evaluation::all_orders()

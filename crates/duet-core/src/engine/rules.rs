@@ -1,5 +1,5 @@
 //! The trial rules (MODEL 5) and the fitness accumulators (MODEL 6) of one evaluation per
-//! lane, cycle by cycle; a trial's score is worked out by the scalar [`TrialScorer`] from the
+//! lane, cycle by cycle; a trial's score is worked out once by [`TrialScorer`] from the
 //! lane's accumulators when it ends.
 
 use super::body::{along_bar, bar_distance, max, norm, Body, Fixed};
@@ -93,7 +93,7 @@ impl<L: Lanes> Rules<L> {
         }
     }
 
-    /// Lane `k`'s state as the scalar rules hold it, for the trial's score.
+    /// Lane `k`'s state, for the trial's score and for callers of [`super::Single`].
     pub fn state(&self, k: usize, outcome: Option<Outcome>, body_phase_two: bool) -> TrialState {
         let lane = |m: L::Mask| L::bits(m) >> k & 1 != 0;
         TrialState {
@@ -120,7 +120,9 @@ impl<L: Lanes> Rules<L> {
         self.phase_two_start = L::select(lane, L::splat(0.0), self.phase_two_start);
     }
 
-    /// The rules applied to the world after a step (`TrialState::after_step`).
+    /// The rules applied to the world after a step (MODEL 5.1-5.4): a crash, then
+    /// trial-and-error in phase 2, then success; otherwise the zones are timed in phase 1 and
+    /// the phase switches when both are done, and the cycle limit is a timeout.
     #[inline(always)]
     pub fn after_step(&mut self, f: &Fixed, rules: &TrialRules, body: &mut Body<L>) -> Outcomes {
         let k = L::splat;
@@ -182,7 +184,7 @@ impl<L: Lanes> Rules<L> {
     }
 }
 
-/// The arms robot `i` touches (`Door::touching_arm`): west, east.
+/// The arms robot `i` touches (MODEL 5.4): west, east.
 #[inline(always)]
 fn touching<L: Lanes>(f: &Fixed, body: &Body<L>, i: usize) -> (L::Mask, L::Mask) {
     let k = L::splat;
@@ -238,7 +240,7 @@ impl<L: Lanes> Scores<L> {
         }
     }
 
-    /// Lane `k` begins scoring a trial (`TrialScorer::begin`, phase 1).
+    /// Lane `k` begins scoring a trial in phase 1.
     #[inline(always)]
     pub fn begin(&mut self, k: usize, zone_d0: [f64; 2]) {
         let lane = L::from_bits(1 << k);
@@ -284,7 +286,7 @@ impl<L: Lanes> Scores<L> {
         }
     }
 
-    /// Lane `k`'s accumulators, for its trial in `environment`, as the scalar scorer holds them.
+    /// Lane `k`'s accumulators, for its trial in `environment`, for its score.
     pub fn scorer(
         &self,
         k: usize,
@@ -369,7 +371,7 @@ impl<L: Lanes> Scores<L> {
         }
     }
 
-    /// After each cycle (`TrialScorer::after_cycle`): `during_two` is the phase the robots
+    /// After each cycle (MODEL 6): `during_two` is the phase the robots
     /// acted in, `sc` their Sc.
     #[inline(always)]
     pub fn after_cycle(
@@ -493,5 +495,36 @@ impl<L: Lanes> Scores<L> {
             self.phase_two_cycles.lane(k) as u32,
             both(|i| self.sc_correct[i].lane(k) as u32),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+
+    #[test]
+    fn goal_distance_measures_to_the_far_side_beyond_the_radius() {
+        let mut config = Config::default();
+        config.trial.success_distance = 24.0;
+        let p = FitnessParams::new(&config);
+        let goal = |x: f64, y: f64, start: Side| {
+            let mut body = Body::<f64>::new();
+            body.x[0] = x;
+            body.y[0] = y;
+            let mut rules = Rules::<f64>::new();
+            rules.begin(0, [start, start.other()]);
+            Scores::goal(&p, &body, &rules, 0)
+        };
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        // from the lower side, the nearest goal points are the ends (+-24, 0)
+        assert!(close(goal(0.0, -10.0, Side::Lower), 26.0));
+        assert!(close(goal(24.0, -10.0, Side::Lower), 10.0));
+        // across, inside the radius: radial distance to it
+        assert!(close(goal(0.0, 10.0, Side::Lower), 14.0));
+        assert_eq!(goal(0.0, 30.0, Side::Lower), 0.0);
+        // the mirror for a robot that started above
+        assert_eq!(goal(3.0, -30.0, Side::Upper), 0.0);
+        assert!(close(goal(0.0, 10.0, Side::Upper), 26.0));
     }
 }

@@ -6,13 +6,13 @@
 
 use std::sync::atomic::AtomicUsize;
 
-use super::body::Body;
+use super::body::{bar_distance, Body};
 use super::rules::{Rules, Scores};
 use super::{in_job_order, trial_record, Engine, Job, Observer, Seen, Setup};
 use crate::config::{Config, ScSource};
 use crate::controller::{decode, Controller, Genotype};
 use crate::error::Error;
-use crate::geometry::{CentredSegment, Vec2};
+use crate::geometry::Vec2;
 use crate::lanes::both;
 use crate::rng::{LaneStreams, Stream, StreamKey};
 use crate::sim::{Environment, Phase, Pose, Readings, Side, Wheels};
@@ -158,12 +158,8 @@ impl Single {
             ));
         }
         let door = &self.s.fixed.door;
-        let axis = CentredSegment {
-            dir: Vec2::new(self.body.axis[0], self.body.axis[1]),
-            half_length: door.half_length,
-        };
         let clearance = door.clearance;
-        if axis.distance(p) < clearance {
+        if bar_distance(door, self.body.axis, [p.x, p.y]) < clearance {
             return Some(format!("the body overlaps the door: its centre must be at least {clearance} cm from the bar's axis"));
         }
         if (p - other).norm() < 2.0 * radius {
@@ -428,440 +424,42 @@ pub fn trace_sequence(
     (evaluation, tracer.trace)
 }
 
-/// Checks the width-1 stepper and everything moved onto it against the scalar loop it
-/// replaces, bit for bit (compared through `Debug`, which prints every f64 exactly).
+/// Both robots' MC and MM of one genotype at width 1, as the lane loop steps them: for tests
+/// that drive a [`Single`] or an episode as an evaluation would.
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::controller::{Network, ScriptedController, ScriptedParams, Strategy};
-    use crate::drive::scripted::fitted;
-    use crate::task::evaluation::tests::evolved;
-    use crate::task::{FitnessParams, Sequence, TrialScorer};
+pub(crate) struct Brains {
+    mc: super::brain::Mc<f64>,
+    mm: super::brain::Mm<f64>,
+    max_speed: f64,
+}
 
-    fn dbg<T: std::fmt::Debug>(x: &T) -> String {
-        format!("{x:?}")
+#[cfg(test)]
+impl Brains {
+    pub fn new(config: &Config, genes: &Genotype) -> Self {
+        let d = decode(genes, &config.controller);
+        let (mut mc, mut mm) = (super::brain::Mc::new(), super::brain::Mm::new());
+        mc.install(0, &d, config.trial.dt);
+        mm.install(0, &d);
+        let max_speed = config.robot.max_wheel_speed;
+        Self { mc, mm, max_speed }
     }
 
-    fn variants() -> Vec<Config> {
-        let variants: &[&[(&str, &str)]] = &[
-            &[],
-            &[("noise.form", "\"additive\"")],
-            &[("noise.enabled", "false")],
-            &[("door.min_lever_sum", "20.0"), ("door.friction", "0.5")],
-            &[("trial.trial_and_error", "\"press\"")],
-            &[
-                ("fitness.phase2_shaping", "\"press_credit\""),
-                ("fitness.categorisation_span", "\"unbroken\""),
-            ],
-            &[
-                ("fitness.phase2_shaping", "\"door\""),
-                ("fitness.categorisation_span", "\"to_trial_end\""),
-            ],
-            &[
-                ("fitness.phase2_shaping", "\"goal_distance\""),
-                ("fitness.trial_and_error_b", "\"earned\""),
-            ],
-            &[("controller.sc_source", "\"oracle\"")],
-            &[
-                ("controller.sc_source", "\"oracle_phase2\""),
-                ("sensors.hear_own_voice", "false"),
-            ],
-            &[
-                ("controller.oracle_generations", "5"),
-                ("controller.oracle_handover", "4"),
-            ],
-            &[("arena.side_light_y", "40.0")],
-        ];
-        variants
-            .iter()
-            .map(|variant| {
-                let mut tree: serde_json::Value =
-                    serde_json::from_str(&Config::default().to_json()).expect("json");
-                for (field, value) in *variant {
-                    let (section, name) = field.split_once('.').expect("section.name");
-                    tree[section][name] = serde_json::from_str(value).expect("a json value");
-                }
-                Config::from_json(&tree.to_string()).expect("a valid config")
-            })
-            .collect()
-    }
-
-    /// Drives a `Single` and a `Sequence` with a TrialScorer with the same actions: the
-    /// reference controller's, disturbed at random, with hand placements and trials begun
-    /// mid-way now and then.
-    fn compare_stepping(config: &Config, seed: u64, start: Phase) -> (u32, u32) {
-        let key = StreamKey::new(seed, 3, seed * 7, 0);
-        let mut rng = Stream::new(StreamKey::new(seed, 99, 0, 0));
-        let params = FitnessParams::new(config);
-        let env = |rng: &mut Stream| Environment::ALL[rng.below(4) as usize];
-        let first = env(&mut rng);
-        let mut old = Sequence::new(config, key, first, start);
-        let mut new = Single::new(config, key, first, start);
-        let robot = ScriptedController::new(fitted(config, ScriptedParams::default()));
-        let mut robots = [robot.clone(), robot];
-        let (mut cycles, mut phase_two) = (0, 0);
-        for trial in 0..5 {
-            if trial > 0 {
-                let e = env(&mut rng);
-                old.next_trial(e);
-                new.next_trial(e);
-                robots.iter_mut().for_each(|r| r.trial_begins());
+    /// Both robots' actions, Sc forced to `clamp` where given.
+    pub fn act(
+        &mut self,
+        r: &[Readings; 2],
+        clamp: Option<bool>,
+    ) -> [crate::controller::Action; 2] {
+        use crate::sim::sensors::{FS, IR1, SI};
+        both(|i| {
+            let (speaker, own) = self.mc.step(i, r[i][FS], r[i][SI]);
+            let sc = clamp.unwrap_or(own);
+            let wheels = self.mm.wheels(&r[i][IR1..], sc, self.max_speed);
+            crate::controller::Action {
+                wheels,
+                speaker,
+                sc,
             }
-            if rng.below(4) == 0 {
-                let pose = Pose::new(
-                    rng.range(-18.0, 18.0),
-                    rng.range(7.0, 50.0),
-                    rng.range(-3.0, 3.0),
-                );
-                let i = rng.below(2) as usize;
-                let pose = Pose::new(
-                    pose.position.x,
-                    pose.position.y
-                        * if old.world.poses[i].position.y < 0.0 {
-                            -1.0
-                        } else {
-                            1.0
-                        },
-                    pose.heading(),
-                );
-                assert_eq!(dbg(&old.place(i, pose)), dbg(&new.place(i, pose)));
-            }
-            let mut scorer = TrialScorer::begin(params, &old);
-            let stop_at = if rng.below(3) == 0 {
-                rng.below(400) as u32
-            } else {
-                u32::MAX
-            };
-            loop {
-                let (a, b) = (old.sense(), new.sense());
-                assert_eq!(dbg(&a), dbg(&b), "readings, seed {seed} cycle {cycles}");
-                let mut actions = ScriptedController::act_both(&mut robots, &a, None);
-                if rng.below(5) == 0 {
-                    for action in &mut actions {
-                        action.wheels = [rng.range(-8.0, 8.0), rng.range(-8.0, 8.0)];
-                        action.speaker = rng.below(2) == 0;
-                        action.sc = rng.below(2) == 0;
-                    }
-                }
-                let wheels = [actions[0].wheels, actions[1].wheels];
-                let speakers = [actions[0].speaker, actions[1].speaker];
-                let sc = [actions[0].sc, actions[1].sc];
-                let phase = old.world.phase;
-                phase_two += (phase == Phase::Two) as u32;
-                let o = old.step(&wheels, speakers);
-                scorer.after_cycle(&old, phase, sc);
-                let n = new.step(&wheels, speakers, sc);
-                cycles += 1;
-                assert_eq!(o, n, "seed {seed} cycle {cycles}");
-                assert_eq!(dbg(&old.world.poses), dbg(&new.poses()));
-                assert_eq!(old.world.door_angle().to_bits(), new.door_angle().to_bits());
-                assert_eq!(old.world.phase, new.phase());
-                assert_eq!(old.world.speakers, new.speakers());
-                assert_eq!(dbg(&old.trial), dbg(&new.trial()));
-                assert_eq!(
-                    old.check_step(&wheels).is_ok(),
-                    new.check_step(&wheels).is_ok()
-                );
-                if let Some(outcome) = o {
-                    let (p2, sc_correct) = scorer.phase_two_counts();
-                    let record = TrialRecord {
-                        environment: old.world.environment,
-                        outcome,
-                        cycles: old.trial.cycle,
-                        score: scorer.finish(&old),
-                        start_sides: old.trial.start_sides,
-                        phase_two_cycles: p2,
-                        sc_correct,
-                    };
-                    assert_eq!(dbg(&record), dbg(&new.record()), "seed {seed}");
-                    break;
-                }
-                if old.trial.cycle >= stop_at {
-                    break;
-                }
-            }
-        }
-        (cycles, phase_two)
-    }
-
-    #[test]
-    fn the_stepper_gives_the_bits_of_the_sequence_and_its_scorer() {
-        let (mut cycles, mut phase_two) = (0, 0);
-        for (v, config) in variants().iter().enumerate() {
-            for seed in 0..12 {
-                for start in [Phase::One, Phase::Two] {
-                    let (c, p) = compare_stepping(config, 100 * v as u64 + seed, start);
-                    cycles += c;
-                    phase_two += p;
-                }
-            }
-        }
-        assert!(
-            cycles > 200_000 && phase_two > 50_000,
-            "{cycles} {phase_two}"
-        );
-    }
-
-    #[test]
-    fn hand_placement_is_checked_as_before() {
-        let config = Config::default();
-        let key = StreamKey::new(1, 0, 0, 0);
-        let mut rng = Stream::new(key);
-        for _ in 0..2000 {
-            let mut old = Sequence::new(&config, key, Environment::E10, Phase::One);
-            let mut new = Single::new(&config, key, Environment::E10, Phase::One);
-            let i = rng.below(3) as usize;
-            let pose = Pose::new(
-                rng.range(-30.0, 30.0),
-                rng.range(-65.0, 65.0),
-                rng.range(-4.0, 4.0),
-            );
-            let (a, b) = (old.place(i, pose), new.place(i, pose));
-            assert_eq!(dbg(&a), dbg(&b));
-            assert_eq!(dbg(&old.world.poses), dbg(&new.poses()));
-            assert_eq!(dbg(&old.trial), dbg(&new.trial()));
-        }
-    }
-
-    #[test]
-    fn episodes_give_the_bits_of_the_scalar_episodes() {
-        use crate::drive::episode as new;
-        use crate::task::episode as old;
-        let mut ended = 0;
-        for (v, config) in variants().iter().enumerate() {
-            for n in 0..6u64 {
-                let plan = if n % 2 == 0 {
-                    new::Plan::Random(3)
-                } else {
-                    new::Plan::Order(vec![Environment::E11, Environment::E01, Environment::E10])
-                };
-                let old_plan = match &plan {
-                    new::Plan::Random(t) => old::Plan::Random(*t),
-                    new::Plan::Order(o) => old::Plan::Order(o.clone()),
-                };
-                let key = new::episode_key(v as u64, n);
-                let mut a = old::Episode::new(config, key, &old_plan);
-                let mut b = new::Episode::new(config, key, &plan);
-                let robot = ScriptedController::new(fitted(config, ScriptedParams::default()));
-                let mut robots = [robot.clone(), robot];
-                let mut rng = Stream::new(key);
-                while !a.is_done() {
-                    assert_eq!(dbg(a.readings()), dbg(b.readings()));
-                    assert_eq!(dbg(&a.info()), dbg(&b.info()));
-                    let mut actions = ScriptedController::act_both(&mut robots, a.readings(), None);
-                    if rng.below(8) == 0 {
-                        actions[0] = new::decode_action([
-                            rng.range(-9.0, 9.0),
-                            rng.range(-9.0, 9.0),
-                            rng.uniform(),
-                            rng.uniform(),
-                        ]);
-                    }
-                    let (ra, rb) = (a.step(&actions).unwrap(), b.step(&actions).unwrap());
-                    assert_eq!(dbg(&ra), dbg(&rb));
-                    if ra.trial_end.is_some() {
-                        ended += 1;
-                        robots.iter_mut().for_each(|r| r.trial_begins());
-                    }
-                }
-                assert!(b.is_done());
-                assert_eq!(a.total_reward().to_bits(), b.total_reward().to_bits());
-            }
-        }
-        assert!(ended > 150, "{ended}");
-        // and batches, with random actions
-        let mut config = Config::default();
-        config.trial.max_cycles = 80;
-        let seeds: Vec<u64> = (0..40).collect();
-        for (ao, an) in [
-            (old::Autoreset::SameStep, new::Autoreset::SameStep),
-            (old::Autoreset::NextStep, new::Autoreset::NextStep),
-        ] {
-            let mut a = old::Batch::new(config.clone(), old::Plan::Random(2), ao, &seeds);
-            let mut b = new::Batch::new(config.clone(), new::Plan::Random(2), an, &seeds);
-            for t in 0..300 {
-                let mut rng = Stream::new(StreamKey::new(t, 0, 0, 0));
-                let actions: Vec<[crate::controller::Action; 2]> = (0..seeds.len())
-                    .map(|_| {
-                        [0, 1].map(|_| {
-                            new::decode_action([
-                                13.0 * rng.uniform() - 6.5,
-                                13.0 * rng.uniform() - 6.5,
-                                rng.uniform(),
-                                rng.uniform(),
-                            ])
-                        })
-                    })
-                    .collect();
-                let (ra, rb) = (a.step(&actions).unwrap(), b.step(&actions).unwrap());
-                assert_eq!(dbg(&ra), dbg(&rb), "step {t}");
-            }
-        }
-    }
-
-    #[test]
-    fn controllers_give_the_bits_of_the_scalar_loop_traced_or_not() {
-        let mut trials = 0;
-        for config in variants() {
-            for (s, (_, strategy)) in Strategy::catalogue().into_iter().enumerate().step_by(2) {
-                let params = fitted(
-                    &config,
-                    ScriptedParams {
-                        strategy,
-                        ..ScriptedParams::default()
-                    },
-                );
-                let robot = ScriptedController::new(params);
-                let key = StreamKey::new(s as u64, 4, 2, 0);
-                let order = crate::task::generation_order(&config, 5, s as u64);
-                let (mut ta, mut tb) = (Trace::default(), Trace::default());
-                let a = crate::task::evaluate_group(
-                    &config,
-                    &mut [robot.clone(), robot.clone()],
-                    key,
-                    &order,
-                    Some(&mut ta),
-                );
-                let b = evaluate_group(
-                    &config,
-                    &mut [robot.clone(), robot.clone()],
-                    key,
-                    &order,
-                    Some(&mut tb),
-                );
-                assert_eq!(dbg(&a), dbg(&b));
-                assert_eq!(dbg(&ta), dbg(&tb));
-                let c = evaluate_group(&config, &mut [robot.clone(), robot], key, &order, None);
-                assert_eq!(dbg(&a), dbg(&c));
-                trials += a.trials.len();
-            }
-            let mut genotypes = evolved(4);
-            genotypes.extend((0..3).map(|n| {
-                let mut rng = Stream::new(StreamKey::new(n, 0, 0, 0));
-                std::array::from_fn(|_| rng.uniform())
-            }));
-            for (n, g) in genotypes.iter().enumerate() {
-                let net = Network::from_genotype(g, &config);
-                let key = StreamKey::new(2, 6, n as u64, 0);
-                let order = crate::task::generation_order(&config, 2, 6);
-                let (mut ta, mut tb) = (Trace::default(), Trace::default());
-                let a = crate::task::evaluate_group(
-                    &config,
-                    &mut [net, net],
-                    key,
-                    &order,
-                    Some(&mut ta),
-                );
-                let b = evaluate_group(&config, &mut [net, net], key, &order, Some(&mut tb));
-                assert_eq!(dbg(&a), dbg(&b));
-                assert_eq!(dbg(&ta), dbg(&tb));
-            }
-        }
-        assert!(trials > 300, "{trials}");
-    }
-
-    #[test]
-    fn scripted_runs_give_the_bits_of_the_scalar_ones() {
-        use crate::drive::scripted as new;
-        use crate::task::scripted as old;
-        let config = Config::default();
-        assert_eq!(
-            dbg(&old::scripted_run(&config, 4, 6)),
-            dbg(&new::scripted_run(&config, 4, 6))
-        );
-        for (_, strategy) in Strategy::catalogue() {
-            let params = ScriptedParams {
-                strategy,
-                told_of_new_trials: true,
-                ..ScriptedParams::default()
-            };
-            assert_eq!(
-                dbg(&old::scripted_evaluations(&config, params, 3, 4)),
-                dbg(&new::scripted_evaluations(&config, params, 3, 4))
-            );
-        }
-        for env in Environment::ALL {
-            let (mut ta, mut tb) = (Trace::default(), Trace::default());
-            let key = StreamKey::new(7, 0, 0, 0);
-            let a = old::scripted_trial(&config, key, env, Some(&mut ta));
-            let b = new::scripted_trial(&config, key, env, Some(&mut tb));
-            assert_eq!(dbg(&a), dbg(&b));
-            assert_eq!(dbg(&ta), dbg(&tb));
-        }
-    }
-
-    #[test]
-    fn genotype_traces_give_the_bits_of_the_scalar_traces() {
-        let ivs = [
-            Intervention::NONE,
-            Intervention {
-                deaf: [true, false],
-                ..Intervention::NONE
-            },
-            Intervention {
-                deaf: [false, true],
-                mute: [true, false],
-                ..Intervention::NONE
-            },
-            Intervention {
-                mute: [false, true],
-                ..Intervention::NONE
-            },
-            Intervention {
-                clamp_sc: Some(true),
-                ..Intervention::NONE
-            },
-            Intervention {
-                clamp_sc: Some(false),
-                deaf: [true, true],
-                mute: [true, true],
-            },
-        ];
-        let mut genotypes = evolved(6);
-        genotypes.extend((0..4).map(|n| {
-            let mut rng = Stream::new(StreamKey::new(n + 50, 0, 0, 0));
-            std::array::from_fn(|_| rng.uniform())
-        }));
-        let orders = crate::task::all_orders();
-        let mut rows = 0;
-        for (v, config) in variants().iter().enumerate() {
-            for (n, g) in genotypes.iter().enumerate() {
-                let iv = &ivs[(n + v) % ivs.len()];
-                let order = &orders[(n * 5 + v) % 24];
-                let a = crate::task::trace_sequence(config, g, 3, n as u64, order, iv);
-                let b = trace_sequence(config, g, 3, n as u64, order, iv);
-                assert_eq!(dbg(&a), dbg(&b), "variant {v} genotype {n}");
-                rows += a.1.rows.len();
-            }
-        }
-        for iv in &ivs {
-            for (n, g) in genotypes.iter().enumerate() {
-                let order = &orders[n];
-                let config = Config::default();
-                let a = crate::task::trace_sequence(&config, g, 9, n as u64, order, iv);
-                let b = trace_sequence(&config, g, 9, n as u64, order, iv);
-                assert_eq!(dbg(&a), dbg(&b), "{iv:?} genotype {n}");
-            }
-        }
-        let empty = trace_sequence(
-            &Config::default(),
-            &genotypes[0],
-            1,
-            0,
-            &[],
-            &Intervention::NONE,
-        );
-        assert_eq!(
-            dbg(&empty),
-            dbg(&crate::task::trace_sequence(
-                &Config::default(),
-                &genotypes[0],
-                1,
-                0,
-                &[],
-                &Intervention::NONE
-            ))
-        );
-        assert!(rows > 100_000, "{rows}");
+        })
     }
 }

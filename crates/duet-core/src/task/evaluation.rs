@@ -1,15 +1,10 @@
-//! Evaluations (MODEL 5.6): a group of two identical controllers through a sequence of trials,
-//! reset only at the start; a population evaluated in parallel, results in index order, so that
-//! nothing depends on the number of threads.
+//! Evaluations (MODEL 5.6-5.7): what they record, the interventions and Sc rules they run
+//! under, and the orders of their trials. They run in [`crate::engine`].
 
 use crate::config::{Config, ScSource};
-use crate::controller::{Controller, Genotype, Network};
 use crate::rng::{Stream, StreamKey};
-use crate::sim::sensors::SI;
-use crate::sim::{Environment, Phase, Rotation, Side};
-use crate::task::fitness::{FitnessParams, TrialScore, TrialScorer};
-use crate::task::record::{BrainState, Trace};
-use crate::task::sequence::Sequence;
+use crate::sim::{Environment, Rotation, Side};
+use crate::task::fitness::TrialScore;
 use crate::task::trial::Outcome;
 
 /// Random domain of the per-generation trial order.
@@ -120,101 +115,6 @@ pub fn generation_order(config: &Config, seed: u64, generation: u64) -> Vec<Envi
     order
 }
 
-/// Runs `controllers` (one per robot) through the trials of `order`; trial k draws from
-/// `key.with_trial(k)`. `trace`, when given, records every cycle.
-pub fn evaluate_group<C: Controller>(
-    config: &Config,
-    controllers: &mut [C; 2],
-    key: StreamKey,
-    order: &[Environment],
-    trace: Option<&mut Trace>,
-) -> Evaluation {
-    evaluate_group_with(config, controllers, key, order, &Intervention::NONE, trace)
-}
-
-/// [`evaluate_group`] under an intervention: the scalar loop, for any controller and with a
-/// trace. Evaluations of genotypes without a trace go through [`crate::engine`], which gives
-/// the same bits.
-pub fn evaluate_group_with<C: Controller>(
-    config: &Config,
-    controllers: &mut [C; 2],
-    key: StreamKey,
-    order: &[Environment],
-    intervention: &Intervention,
-    mut trace: Option<&mut Trace>,
-) -> Evaluation {
-    let params = FitnessParams::new(config);
-    let network_source = ScSource::parse(&config.controller.sc_source).expect("validated config");
-    // incremental evolution: the first trials of an evaluation in the oracle stage of a run
-    let oracle_trials = config.controller.oracle_trials(key.generation, order.len());
-    let mut trials = Vec::with_capacity(order.len());
-    let Some((&first, _)) = order.split_first() else {
-        return Evaluation {
-            fitness: 0.0,
-            trials,
-        };
-    };
-    controllers.iter_mut().for_each(|c| c.reset());
-    let mut seq = Sequence::new(config, key, first, Phase::One);
-    for (k, &env) in order.iter().enumerate() {
-        if k > 0 {
-            seq.next_trial(env);
-            controllers.iter_mut().for_each(|c| c.trial_begins());
-        }
-        if let Some(t) = trace.as_deref_mut() {
-            t.begin_trial(seq.trial_index, seq.world.poses);
-        }
-        let mut scorer = TrialScorer::begin(params, &seq);
-        let sides = seq.trial.start_sides.map(side_index);
-        // each robot's intervention for this trial, looked up once rather than every cycle
-        let deaf = sides.map(|s| intervention.deaf[s]);
-        let mute = sides.map(|s| intervention.mute[s]);
-        let sc = ScRule::of_trial(intervention, network_source, k < oracle_trials, env);
-        let clamp_in = |phase: Phase| sc.clamp(phase == Phase::Two);
-        let outcome = loop {
-            let mut readings = seq.sense();
-            for i in 0..2 {
-                if deaf[i] {
-                    readings[i][SI] = 0.0;
-                }
-            }
-            let mut actions = C::act_both(controllers, &readings, clamp_in(seq.world.phase));
-            for i in 0..2 {
-                actions[i].speaker &= !mute[i];
-            }
-            let [a0, a1] = actions;
-            let (wheels, speakers) = ([a0.wheels, a1.wheels], [a0.speaker, a1.speaker]);
-            let phase = seq.world.phase;
-            let outcome = match trace.as_deref_mut() {
-                Some(t) => {
-                    let brains = [0, 1].map(|i| BrainState {
-                        sc: actions[i].sc,
-                        neurons: controllers[i].neurons(),
-                    });
-                    seq.step_recorded(readings, &wheels, speakers, brains, t)
-                }
-                None => seq.step(&wheels, speakers),
-            };
-            scorer.after_cycle(&seq, phase, [a0.sc, a1.sc]);
-            if let Some(o) = outcome {
-                break o;
-            }
-        };
-        let (phase_two_cycles, sc_correct) = scorer.phase_two_counts();
-        trials.push(TrialRecord {
-            environment: env,
-            outcome,
-            cycles: seq.trial.cycle,
-            score: scorer.finish(&seq),
-            start_sides: seq.trial.start_sides,
-            phase_two_cycles,
-            sc_correct,
-        });
-    }
-    let fitness = trials.iter().map(|t| t.score.f).sum::<f64>() / trials.len() as f64;
-    Evaluation { fitness, trials }
-}
-
 /// Stream keys of post-evaluations use this generation number, apart from any evolution's.
 pub const POST_EVALUATION_GENERATION: u64 = u64::MAX;
 
@@ -237,33 +137,10 @@ pub fn all_orders() -> Vec<[Environment; 4]> {
     out
 }
 
-/// One post-evaluation sequence of `genes`, traced: keyed like evaluation `index` of
-/// [`crate::engine::post_evaluate`].
-pub fn trace_sequence(
-    config: &Config,
-    genes: &Genotype,
-    seed: u64,
-    index: u64,
-    order: &[Environment],
-    intervention: &Intervention,
-) -> (Evaluation, Trace) {
-    let net = Network::from_genotype(genes, config);
-    let mut trace = Trace::default();
-    let key = StreamKey::new(seed, POST_EVALUATION_GENERATION, index, 0);
-    let e = evaluate_group_with(
-        config,
-        &mut [net, net],
-        key,
-        order,
-        intervention,
-        Some(&mut trace),
-    );
-    (e, trace)
-}
-
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::controller::Genotype;
 
     /// The first genotypes of the evolved population `duet bench` uses: they reach phase 2,
     /// push the door and talk, so every part of the loop runs.

@@ -4,8 +4,7 @@
 
 use crate::config::{CategorisationSpan, Config, Phase2Shaping, TrialAndErrorCredit};
 use crate::geometry::Vec2;
-use crate::sim::{Arena, Environment, Phase, Rotation, Side, World};
-use crate::task::sequence::Sequence;
+use crate::sim::{Arena, Environment, Side};
 use crate::task::trial::{Outcome, TrialState};
 
 /// Constants of the fitness, derived once from the config.
@@ -77,32 +76,13 @@ fn progress(d0: f64, dmin: f64) -> f64 {
     }
 }
 
-/// How far `p` lies past the door's axis towards the goal side of a robot that started in
-/// `start`: negative on its own side, where the goal distance is above 0.
-fn towards_goal(p: Vec2, start: Side) -> f64 {
-    p.y * start.other().sign()
-}
-
-/// Straight-line distance from `p` to the goal region of a robot that started in `start`:
-/// the other side, at least `radius` from L3 at the origin (MODEL 5.3).
-pub fn goal_distance(p: Vec2, start: Side, radius: f64) -> f64 {
-    let q = Vec2::new(p.x, towards_goal(p, start));
-    if q.y >= 0.0 {
-        (radius - q.norm()).max(0.0)
-    } else if q.x.abs() >= radius {
-        -q.y
-    } else {
-        (q - Vec2::new(radius.copysign(q.x), 0.0)).norm()
-    }
-}
-
 /// Distance from `p` to the zone of `side`'s light, 0 on it.
 pub(crate) fn zone_gap(arena: &Arena, p: Vec2, side: Side) -> f64 {
     let light = arena.lights[if side == Side::Lower { 0 } else { 1 }];
     ((p - light).norm() - arena.zone_radius).max(0.0)
 }
 
-/// Accumulates, cycle by cycle, what the fitness of one trial needs.
+/// What the fitness of one trial needs, accumulated cycle by cycle in [`crate::engine`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialScorer {
     pub(crate) p: FitnessParams,
@@ -127,177 +107,6 @@ pub struct TrialScorer {
 }
 
 impl TrialScorer {
-    /// Starts scoring the trial `seq` has just begun.
-    pub fn begin(p: FitnessParams, seq: &Sequence) -> Self {
-        let w = &seq.world;
-        let start_sides = seq.trial.start_sides;
-        let zone_d0 = [0, 1].map(|i| Self::zone_distance(w, start_sides[i], i));
-        let mut scorer = Self {
-            p,
-            environment: w.environment,
-            start_sides,
-            zone_d0,
-            zone_dmin: zone_d0,
-            longest_stay: [0; 2],
-            phase_two_d0: None,
-            phase_two_dmin: [0.0; 2],
-            reached_goal: [false; 2],
-            widest: 0.0,
-            beyond_g0: None,
-            beyond_gmin: [0.0; 2],
-            phase_two_cycles: 0,
-            sc_correct: [0; 2],
-            sc_unbroken: [0; 2],
-            press_stay: [0; 2],
-            longest_press: [0; 2],
-        };
-        if w.phase == Phase::Two {
-            scorer.start_phase_two(w);
-        }
-        scorer
-    }
-
-    fn zone_distance(w: &World, side: Side, i: usize) -> f64 {
-        zone_gap(&w.arena, w.poses[i].position, side)
-    }
-
-    /// Where robot `i` should push: off its own side of the closed bar, facing the arm this
-    /// environment's rotation needs, where a straight push works (MODEL 2.8).
-    fn push_point(&self, i: usize) -> Vec2 {
-        let side = self.start_sides[i].sign();
-        let along = match self.environment.rotation() {
-            Rotation::Clockwise => self.p.push_along,
-            Rotation::Anticlockwise => -self.p.push_along,
-        };
-        Vec2::new(along * side, self.p.push_off * side)
-    }
-
-    fn approach_distance(&self, w: &World, i: usize) -> f64 {
-        let p = w.poses[i].position;
-        match self.p.shaping {
-            Phase2Shaping::PushPoint | Phase2Shaping::PressCredit => {
-                (p - self.push_point(i)).norm()
-            }
-            Phase2Shaping::Door => (w.door_axis().distance(p) - w.door.clearance).max(0.0),
-            Phase2Shaping::GoalDistance => self.goal(w, i),
-        }
-    }
-
-    /// Whether robot `i` may now be nearer its push point than ever before in phase 2: false
-    /// when its squared distance already shows it is not (the margin covers rounding).
-    fn may_approach(&self, w: &World, i: usize) -> bool {
-        if !matches!(
-            self.p.shaping,
-            Phase2Shaping::PushPoint | Phase2Shaping::PressCredit
-        ) {
-            return true;
-        }
-        let best = self.phase_two_dmin[i];
-        (w.poses[i].position - self.push_point(i)).norm_sq() <= best * best * (1.0 + 1e-9)
-    }
-
-    fn goal(&self, w: &World, i: usize) -> f64 {
-        goal_distance(
-            w.poses[i].position,
-            self.start_sides[i],
-            self.p.success_distance,
-        )
-    }
-
-    fn start_phase_two(&mut self, w: &World) {
-        let d0 = [0, 1].map(|i| self.approach_distance(w, i));
-        self.phase_two_d0 = Some(d0);
-        self.phase_two_dmin = d0;
-    }
-
-    /// Called after each cycle with the phase the robots acted in and their Sc outputs.
-    pub fn after_cycle(&mut self, seq: &Sequence, phase_during: Phase, sc: [bool; 2]) {
-        let w = &seq.world;
-        match phase_during {
-            Phase::One => {
-                for i in 0..2 {
-                    // only a distance below the best so far changes it; most cycles the squared
-                    // distance already shows it is not (the margin covers rounding)
-                    let light = w.arena.lights[if self.start_sides[i] == Side::Lower {
-                        0
-                    } else {
-                        1
-                    }];
-                    let reach = self.zone_dmin[i] + w.arena.zone_radius;
-                    if (w.poses[i].position - light).norm_sq() <= reach * reach * (1.0 + 1e-9) {
-                        let d = Self::zone_distance(w, self.start_sides[i], i);
-                        if d < self.zone_dmin[i] {
-                            self.zone_dmin[i] = d;
-                        }
-                    }
-                    self.longest_stay[i] = self.longest_stay[i].max(seq.trial.zone_stay[i]);
-                }
-            }
-            Phase::Two => {
-                let correct = self.environment.rotation() == Rotation::Anticlockwise;
-                self.phase_two_cycles += 1;
-                let angle = w.door_angle().abs();
-                if angle > self.widest {
-                    self.widest = angle;
-                }
-                if self.beyond_g0.is_none() && self.widest >= self.p.opening_target {
-                    let g0 = [0, 1].map(|i| self.goal(w, i));
-                    self.beyond_g0 = Some(g0);
-                    self.beyond_gmin = g0;
-                }
-                if self.p.shaping == Phase2Shaping::PressCredit {
-                    self.count_presses(w);
-                }
-                for i in 0..2 {
-                    let right = sc[i] == correct;
-                    self.sc_correct[i] += right as u32;
-                    self.sc_unbroken[i] +=
-                        (right && self.sc_unbroken[i] + 1 == self.phase_two_cycles) as u32;
-                    if self.may_approach(w, i) {
-                        let d = self.approach_distance(w, i);
-                        if d < self.phase_two_dmin[i] {
-                            self.phase_two_dmin[i] = d;
-                        }
-                    }
-                    // on its own side a robot's goal distance is above 0, so until the door
-                    // has opened far enough it is not needed there
-                    let own_side = towards_goal(w.poses[i].position, self.start_sides[i]) < 0.0;
-                    if own_side && self.beyond_g0.is_none() {
-                        continue;
-                    }
-                    let g = self.goal(w, i);
-                    self.reached_goal[i] |= g == 0.0;
-                    if self.beyond_g0.is_some() && g < self.beyond_gmin[i] {
-                        self.beyond_gmin[i] = g;
-                    }
-                }
-            }
-        }
-        if phase_during == Phase::One && w.phase == Phase::Two {
-            self.start_phase_two(w);
-        }
-    }
-
-    /// Extends or breaks each robot's press on the arm this environment's rotation needs.
-    fn count_presses(&mut self, w: &World) {
-        let sign = self.environment.rotation().sign();
-        for i in 0..2 {
-            let right = w.pressed[i].is_some_and(|p| p.torque_sign() == sign);
-            self.press_stay[i] = if right { self.press_stay[i] + 1 } else { 0 };
-            self.longest_press[i] = self.longest_press[i].max(self.press_stay[i]);
-        }
-    }
-
-    /// The cycles scored so far in phase 2, and how many of them each robot's Sc was correct.
-    pub fn phase_two_counts(&self) -> (u32, [u32; 2]) {
-        (self.phase_two_cycles, self.sc_correct)
-    }
-
-    /// The trial's score, once it has ended.
-    pub fn finish(&self, seq: &Sequence) -> TrialScore {
-        self.score(&seq.trial)
-    }
-
     /// The score of the trial `t` describes, once it has ended.
     pub(crate) fn score(&self, t: &TrialState) -> TrialScore {
         let outcome = t.outcome.expect("a finished trial");
@@ -381,20 +190,6 @@ impl TrialScorer {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn goal_distance_measures_to_the_far_side_beyond_the_radius() {
-        let r = 24.0;
-        // from the lower side, the nearest goal points are the ends (+-24, 0)
-        assert!((goal_distance(Vec2::new(0.0, -10.0), Side::Lower, r) - 26.0).abs() < 1e-12);
-        assert!((goal_distance(Vec2::new(24.0, -10.0), Side::Lower, r) - 10.0).abs() < 1e-12);
-        // across, inside the radius: radial distance to it
-        assert!((goal_distance(Vec2::new(0.0, 10.0), Side::Lower, r) - 14.0).abs() < 1e-12);
-        assert_eq!(goal_distance(Vec2::new(0.0, 30.0), Side::Lower, r), 0.0);
-        // the mirror for a robot that started above
-        assert_eq!(goal_distance(Vec2::new(3.0, -30.0), Side::Upper, r), 0.0);
-        assert!((goal_distance(Vec2::new(0.0, 10.0), Side::Upper, r) - 26.0).abs() < 1e-12);
-    }
 
     #[test]
     fn progress_is_clipped_and_full_when_starting_on_target() {

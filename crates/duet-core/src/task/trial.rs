@@ -1,8 +1,12 @@
-//! The rules of one trial (MODEL 5.1-5.4): zone timing and the phase switch, success, crash,
-//! trial-and-error and timeout.
+//! What a trial is (MODEL 5.1-5.5): its outcomes, its rules' constants, the state it reaches
+//! and where random placement puts the robots. The rules themselves are applied cycle by cycle
+//! in [`crate::engine`].
+
+use std::f64::consts::PI;
 
 use crate::config::{Config, TrialAndErrorRule};
-use crate::sim::{Phase, Side, World};
+use crate::rng::Stream;
+use crate::sim::{Pose, Side};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Outcome {
@@ -52,7 +56,7 @@ impl TrialRules {
     }
 }
 
-/// What a trial has done so far.
+/// What a trial has done so far, as the engine reports it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialState {
     /// Cycles completed in this trial.
@@ -63,87 +67,43 @@ pub struct TrialState {
     pub zone_stay: [u32; 2],
     /// Whether each robot has completed its zone (latched).
     pub zone_done: [bool; 2],
-    /// Arms each robot has touched in phase 2 (bits of [`crate::sim::Arm::bit`]).
+    /// Arms each robot has touched in phase 2: bit 1 the west arm, bit 2 the east.
     pub arms_touched: [u8; 2],
     /// First cycle of phase 2 (t_c), once it has started.
     pub phase_two_start: Option<u32>,
     pub outcome: Option<Outcome>,
 }
 
-impl TrialState {
-    /// A fresh trial for robots standing as they are in `world`, which is put in `start_phase`.
-    pub fn begin(world: &mut World, start_phase: Phase) -> Self {
-        world.phase = start_phase;
-        world.set_door_angle(0.0);
-        world.pressed = [None; 2];
-        let two = start_phase == Phase::Two;
+/// Where random placement may put a robot: |x| <= x_max, y_min <= |y| <= y_max.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PlacementRegion {
+    x_max: f64,
+    y_min: f64,
+    y_max: f64,
+}
+
+impl PlacementRegion {
+    /// One robot per side, which one where at random, headings uniform.
+    pub(crate) fn new(config: &Config) -> Self {
         Self {
-            cycle: 0,
-            start_sides: world.poses.map(|p| Side::of(p.position)),
-            zone_stay: [0; 2],
-            zone_done: [two; 2],
-            arms_touched: [0; 2],
-            phase_two_start: two.then_some(0),
-            outcome: None,
+            x_max: config.trial.place_x_max,
+            y_min: config.trial.place_y_min,
+            y_max: config.trial.place_y_max,
         }
     }
 
-    fn succeeded(&self, world: &World, i: usize, rules: &TrialRules) -> bool {
-        let p = world.poses[i].position;
-        Side::of(p) != self.start_sides[i]
-            && (p - world.arena.lights[2]).norm() >= rules.success_distance
-    }
-
-    /// Applies the rules to the world as it stands after a step, and counts the cycle.
-    pub fn after_step(&mut self, world: &mut World, rules: &TrialRules) -> Option<Outcome> {
-        debug_assert!(self.outcome.is_none(), "a finished trial is never stepped");
-        self.cycle += 1;
-        let outcome = if world.crashed(0) || world.crashed(1) {
-            Some(Outcome::Crash)
-        } else if world.phase == Phase::Two && self.worked_both_arms(world, rules) {
-            Some(Outcome::TrialAndError)
-        } else if self.succeeded(world, 0, rules) && self.succeeded(world, 1, rules) {
-            Some(Outcome::Success)
-        } else {
-            if world.phase == Phase::One {
-                self.time_zones(world, rules);
-            }
-            (self.cycle >= rules.max_cycles).then_some(Outcome::Timeout)
+    pub(crate) fn draw(&self, rng: &mut Stream) -> [Pose; 2] {
+        let lower_first = rng.below(2) == 0;
+        let mut pose = |sign: f64| {
+            let x = rng.range(-self.x_max, self.x_max);
+            let y = sign * rng.range(self.y_min, self.y_max);
+            Pose::new(x, y, rng.range(-PI, PI))
         };
-        self.outcome = outcome;
-        outcome
-    }
-
-    /// Whether a robot has touched (or, under the `press` rule, pressed on) both arms.
-    #[inline(always)]
-    fn worked_both_arms(&mut self, world: &World, rules: &TrialRules) -> bool {
-        let mut both = false;
-        for i in 0..2 {
-            let arm = if rules.count_presses {
-                world.pressed[i].map(|p| p.arm())
-            } else {
-                world.touching_arm(i)
-            };
-            if let Some(arm) = arm {
-                self.arms_touched[i] |= arm.bit();
-            }
-            both |= self.arms_touched[i] == 3;
-        }
-        both
-    }
-
-    fn time_zones(&mut self, world: &mut World, rules: &TrialRules) {
-        for i in 0..2 {
-            let on_zone = world
-                .arena
-                .floor(world.environment, world.poses[i].position)
-                > 0.0;
-            self.zone_stay[i] = if on_zone { self.zone_stay[i] + 1 } else { 0 };
-            self.zone_done[i] |= self.zone_stay[i] >= rules.zone_cycles;
-        }
-        if self.zone_done[0] && self.zone_done[1] {
-            world.phase = Phase::Two;
-            self.phase_two_start = Some(self.cycle);
+        let (lower, upper) = (pose(-1.0), pose(1.0));
+        if lower_first {
+            [lower, upper]
+        } else {
+            [upper, lower]
         }
     }
 }
