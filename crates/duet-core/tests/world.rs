@@ -97,6 +97,35 @@ fn floor_and_sound_sensors() {
 }
 
 #[test]
+fn the_floor_is_painted_only_near_the_side_lights() {
+    let floor = |env: Environment, x: f64, y: f64| {
+        let other = Pose::new(0.0, if y < 0.0 { 30.0 } else { -30.0 }, 0.0);
+        scene(env, Phase::One, [Pose::new(x, y, 0.0), other]).sense()[0][FS]
+    };
+    assert_eq!(floor(Environment::E10, 0.0, -50.0), 1.0);
+    assert_eq!(floor(Environment::E10, 5.0, 50.0), 0.5);
+    assert_eq!(floor(Environment::E10, 0.0, -44.0), 0.0);
+    assert_eq!(floor(Environment::E10, 0.0, 20.0), 0.0);
+    assert_eq!(floor(Environment::E11, 10.0, 50.0), 1.0);
+    assert_eq!(floor(Environment::E00, -10.0, -50.0), 0.5);
+}
+
+#[test]
+fn side_lights_are_seen_only_from_their_side() {
+    // below the door facing L2, 70 cm away and within range: dark, as L1 is behind
+    let poses = [Pose::new(0.0, -10.0, FRAC_PI_2), Pose::new(15.0, 30.0, 0.0)];
+    let r = scene(Environment::E10, Phase::One, poses).sense()[0];
+    assert_eq!((r[AL1], r[AL2]), (0.0, 0.0));
+    // facing L1 instead: lit
+    let poses = [
+        Pose::new(0.0, -10.0, -FRAC_PI_2),
+        Pose::new(15.0, 30.0, 0.0),
+    ];
+    let r = scene(Environment::E10, Phase::One, poses).sense()[0];
+    assert!(r[AL1] > 0.0 && r[AL2] > 0.0, "{r:?}");
+}
+
+#[test]
 fn without_its_own_voice_a_robot_hears_only_its_partner() {
     let mut c = quiet();
     c.sensors.hear_own_voice = false;

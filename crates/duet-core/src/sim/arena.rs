@@ -178,41 +178,11 @@ impl Arena {
             ],
         }
     }
-
-    /// The one light (0 = L1, 1 = L2, 2 = L3) that a robot whose centre is at `p` sees in
-    /// `phase` (MODEL 1.2-1.3): in phase 1 the side light of its own side, as each side light
-    /// is seen only from its side; in phase 2 L3, the only one lit. So the light sensors' sum
-    /// over lit, visible lights has a single term.
-    pub fn light_seen(&self, phase: Phase, p: Vec2) -> usize {
-        match (phase, Side::of(p)) {
-            (Phase::One, Side::Lower) => 0,
-            (Phase::One, Side::Upper) => 1,
-            (Phase::Two, _) => 2,
-        }
-    }
-
-    /// Floor-sensor reading at `p`.
-    pub fn floor(&self, env: Environment, p: Vec2) -> f64 {
-        let r2 = self.zone_radius * self.zone_radius;
-        if (p - self.lights[0]).norm_sq() <= r2 {
-            env.colour(Side::Lower).reading()
-        } else if (p - self.lights[1]).norm_sq() <= r2 {
-            env.colour(Side::Upper).reading()
-        } else {
-            0.0
-        }
-    }
-
-    /// Distance from `p` to the nearest wall (negative outside the arena).
-    pub fn wall_clearance(&self, p: Vec2) -> f64 {
-        (self.half_width - p.x.abs()).min(self.half_length - p.y.abs())
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::ArenaConfig;
 
     #[test]
     fn environments_colour_their_zones_and_pick_the_rotation() {
@@ -230,31 +200,9 @@ mod tests {
     }
 
     #[test]
-    fn floor_is_painted_only_near_the_side_lights() {
-        let arena = Arena::new(&ArenaConfig::default());
-        assert_eq!(arena.floor(Environment::E10, Vec2::new(0.0, -50.0)), 1.0);
-        assert_eq!(arena.floor(Environment::E10, Vec2::new(5.0, 50.0)), 0.5);
-        assert_eq!(arena.floor(Environment::E10, Vec2::new(0.0, -44.0)), 0.0);
-        assert_eq!(arena.floor(Environment::E10, Vec2::new(0.0, 0.0)), 0.0);
-        assert_eq!(arena.floor(Environment::E11, Vec2::new(14.0, 59.0)), 1.0);
-    }
-
-    #[test]
-    fn side_lights_are_seen_only_from_their_side() {
-        let arena = Arena::new(&ArenaConfig::default());
-        let low = Vec2::new(0.0, -10.0);
-        let high = Vec2::new(0.0, 10.0);
-        assert_eq!(arena.light_seen(Phase::One, low), 0);
-        assert_eq!(arena.light_seen(Phase::One, high), 1);
-        assert_eq!(arena.light_seen(Phase::Two, low), 2);
-        assert_eq!(arena.light_seen(Phase::Two, high), 2);
+    fn each_phase_lights_its_lamps() {
         assert_eq!(Phase::One.lights(), [true, true, false]);
         assert_eq!(Phase::Two.lights(), [false, false, true]);
-        for phase in [Phase::One, Phase::Two] {
-            for p in [low, high] {
-                assert!(phase.lights()[arena.light_seen(phase, p)]);
-            }
-        }
-        assert!((arena.wall_clearance(Vec2::new(20.0, 0.0)) - 5.0).abs() < 1e-12);
+        assert_eq!(Phase::Two.number(), 2);
     }
 }
