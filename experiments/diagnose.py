@@ -56,7 +56,8 @@ parser.add_argument("--mc-reach", metavar="GENERATION",
                          "of its own: how many succeed in half the trials of one rotation, and of both.")
 parser.add_argument("--mc-features", metavar="GENERATION",
                     help="Instead: each run's best of GENERATION (or 'best') with 300 fresh MCs: how many gate the "
-                         "speaker by the floor's colour, and how many set Sc by what they hear, in phase 1.")
+                         "speaker by the floor's colour, and how many set Sc by what they hear, in phase 1; as "
+                         "evolved and with each --set.")
 parser.add_argument("--zone-overlap", action="store_true",
                     help="Instead: per champion, the median length of phase 1 and of the time both robots stand on their zones.")
 parser.add_argument("--mean-f", nargs="+", metavar="GENERATION",
@@ -228,18 +229,20 @@ if args.mc_reach:
 if args.mc_features:
     from acoustic_duet.diagnosis import mc_features
 
-    print_header("run", "condition", "generation", "MCs seeing both colours", "speaker on black only",
+    print_header("run", "condition", "generation", "setting", "MCs seeing both colours", "speaker on black only",
                  "speaker on grey only", "speaker differs by colour", "speaker always on / off",
                  "MCs hearing and not", "Sc follows the sound", "Sc the opposite", "Sc constant")
-    for info, g, genes in generation_bests(args.mc_features):
-        t = mc_features(genes, info.config)
+    for info, g, genes, setting, config in (
+            (info, g, genes, setting, ad.Config.coerce(info.config).with_overrides([] if setting == "as evolved" else [setting]))
+            for info, g, genes in generation_bests(args.mc_features) for setting in ["as evolved"] + args.overrides):
+        t = mc_features(genes, config)
         b, gr = t["speaker on black"], t["speaker on grey"]
         seen = b.notna() & gr.notna()
         b, gr = b[seen], gr[seen]
         h, s = t["Sc = 1 hearing"], t["Sc = 1 silent"]
         both = h.notna() & s.notna()
         h, s = h[both], s[both]
-        print(f"| {info.run} | {info.condition} | {g} | {seen.sum()} | {((b > .8) & (gr < .2)).sum()} | "
+        print(f"| {info.run} | {info.condition} | {g} | {setting} | {seen.sum()} | {((b > .8) & (gr < .2)).sum()} | "
               f"{((gr > .8) & (b < .2)).sum()} | {((b - gr).abs() > .5).sum()} | "
               f"{((b > .9) & (gr > .9)).sum()} / {((b < .1) & (gr < .1)).sum()} | {both.sum()} | "
               f"{((h > .8) & (s < .2)).sum()} | {((h < .2) & (s > .8)).sum()} | "

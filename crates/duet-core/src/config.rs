@@ -166,6 +166,10 @@ config_section! {
         mm_weight_max: f64 = 10.0, "", "chosen", "See mm_weight_min.";
         mm_gain_min: f64 = 1.0, "", "chosen", "MM's input gain maps linearly to [mm_gain_min, mm_gain_max] (the paper preset: MC's range).";
         mm_gain_max: f64 = 13.0, "", "chosen", "See mm_gain_min.";
+        fs_neuron: u32 = 1, "neuron", "chosen",
+            "MC's neuron (1-6) that takes the floor sensor as its input g FS (equation 1); neuron 5 drives the speaker, neuron 6 Sc.";
+        si_neuron: u32 = 2, "neuron", "chosen",
+            "MC's neuron (1-6) that takes the microphone as its input g SI; the same neuron as fs_neuron adds both.";
         sc_source: String = "network".to_string(), "", "chosen",
             "Where MM's Sc comes from: network (MC's neuron 6, the paper) or oracle (the right category of the trial's environment at every cycle, 1 in E10/E01 and 0 in E00/E11; MC still runs and drives the speaker), to study MM's part of the task alone; or oracle_phase2 (Sc = 0 through phase 1 and the right category from the first cycle of phase 2).";
         oracle_generations: u32 = 0, "generations", "chosen",
@@ -509,6 +513,11 @@ impl Config {
         TrialAndErrorRule::parse(&t.trial_and_error)?;
         let c = &self.controller;
         ScSource::parse(&c.sc_source)?;
+        for (name, neuron) in [("fs_neuron", c.fs_neuron), ("si_neuron", c.si_neuron)] {
+            if !(1..=6).contains(&neuron) {
+                return Err(Error::invalid(format!("controller.{name}"), neuron, "a neuron of MC, 1 to 6"));
+            }
+        }
         for (name, lo, hi) in [
             ("weight", c.weight_min, c.weight_max),
             ("bias", c.bias_min, c.bias_max),

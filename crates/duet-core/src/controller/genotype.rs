@@ -48,6 +48,8 @@ pub fn decode(genes: &Genotype, c: &ControllerConfig) -> Decoded {
     mm.gain = lerp(c.mm_gain_min, c.mm_gain_max, genes[2 * INPUTS + 1]);
     let mut mc = CtrnnParams {
         gain: lerp(c.gain_min, c.gain_max, genes[MM_GENES]),
+        fs_neuron: c.fs_neuron as usize - 1,
+        si_neuron: c.si_neuron as usize - 1,
         ..Default::default()
     };
     for i in 0..NEURONS {

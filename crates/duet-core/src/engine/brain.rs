@@ -15,6 +15,9 @@ pub(super) struct Mc<L: Lanes> {
     rate: [L; NEURONS],
     bias: [L; NEURONS],
     gain: L,
+    /// The neurons that take FS and SI, the same in every lane (one config).
+    fs_neuron: usize,
+    si_neuron: usize,
     y: [[L; NEURONS]; 2],
     /// sigma(y_j + beta_j) of the current potentials.
     firing: [[L; NEURONS]; 2],
@@ -40,6 +43,8 @@ impl<L: Lanes> Mc<L> {
             rate: [zero; NEURONS],
             bias: [zero; NEURONS],
             gain: zero,
+            fs_neuron: 0,
+            si_neuron: 1,
             y: [[zero; NEURONS]; 2],
             firing: [[zero; NEURONS]; 2],
         }
@@ -57,6 +62,8 @@ impl<L: Lanes> Mc<L> {
             self.bias[j] = self.bias[j].with_lane(k, p.bias[j]);
         }
         self.gain = self.gain.with_lane(k, p.gain);
+        self.fs_neuron = p.fs_neuron;
+        self.si_neuron = p.si_neuron;
         for r in 0..2 {
             for j in 0..NEURONS {
                 self.y[r][j] = self.y[r][j].with_lane(k, 0.0);
@@ -87,8 +94,13 @@ impl<L: Lanes> Mc<L> {
         let zero = L::splat(0.0);
         let y = &mut self.y[r];
         let mut input = [zero; NEURONS];
-        input[0] = self.gain * fs;
-        input[1] = self.gain * si;
+        input[self.fs_neuron] = self.gain * fs;
+        // assigned, not added, where the neurons differ: 0 + x would turn a -0 input into +0
+        input[self.si_neuron] = if self.si_neuron == self.fs_neuron {
+            input[self.si_neuron] + self.gain * si
+        } else {
+            self.gain * si
+        };
         let mut drive = [zero; NEURONS];
         for i in 0..NEURONS {
             drive[i] = input[i] - y[i];
@@ -226,6 +238,33 @@ mod tests {
             [0.0; NEURONS],
             "the other robot is apart"
         );
+    }
+
+    #[test]
+    fn the_floor_sensor_drives_the_neuron_it_is_wired_to() {
+        let params = |fs_neuron, si_neuron| CtrnnParams {
+            tau: [1.0; NEURONS],
+            gain: 2.0,
+            bias: [0.0, 0.0, 0.0, 0.0, -1.0, 0.0],
+            fs_neuron,
+            si_neuron,
+            ..Default::default()
+        };
+        let run = |p| {
+            let mut net = mc(p);
+            let speaker = (0..40).map(|_| net.step(0, 1.0, 0.5).0).last().unwrap();
+            (speaker, net.potentials(0, 0))
+        };
+        // the paper preset's wiring: neuron 5 gets nothing, so its bias keeps the speaker off
+        let (off, y) = run(params(0, 1));
+        assert!(!off);
+        assert!(y[0] > 1.9 && y[1] > 0.9 && y[4] == 0.0, "{y:?}");
+        // FS on the speaker's neuron turns it on; SI on the same neuron adds to it
+        let (on, y) = run(params(4, 1));
+        assert!(on);
+        assert!(y[0] == 0.0 && y[4] > 1.9 && y[4] < 2.0, "{y:?}");
+        let (_, y) = run(params(4, 4));
+        assert!(y[4] > 2.9 && y[1] == 0.0, "{y:?}");
     }
 
     #[test]
