@@ -105,6 +105,12 @@ def generation_bests(which):
                 yield info, g, genes
 
 
+def fresh_fitness(genes, config):
+    """F of 320 fresh evaluations: 8 copies in each of 40 generations."""
+    return np.concatenate([ad.evaluate(np.repeat(genes[None], 8, 0), config, seed=11, generation=k).fitness
+                           for k in range(40)])
+
+
 def champions():
     """Each run's champion, for runs with at least one stored generation."""
     with ad.RunStore.open(args.store) as store:
@@ -170,8 +176,7 @@ if args.mean_f:
         for info, g, genes in generation_bests(which):
             with ad.RunStore.open(args.store) as store:
                 stored = store.best_genotype(info.run, g)[2]
-            f = np.concatenate([ad.evaluate(np.repeat(genes[None], 8, 0), info.config, seed=11, generation=k).fitness
-                                for k in range(40)])
+            f = fresh_fitness(genes, info.config)
             print(f"| {info.run} | {info.condition} | {g} | {stored:.3f} | {f.mean():.3f} | {f.std():.3f} |", flush=True)
     raise SystemExit
 
@@ -185,8 +190,7 @@ if args.f_spread:
             for name, updates in sources.items():
                 for per_environment in (2, 4):
                     c = info.config.with_updates({**updates, "evaluation": {"trials_per_environment": per_environment}})
-                    f = np.concatenate([ad.evaluate(np.repeat(genes[None], 8, 0), c, seed=11, generation=k).fitness
-                                        for k in range(40)])
+                    f = fresh_fitness(genes, c)
                     print(f"| {info.run} | {g} | {name} | {4 * per_environment} | {f.mean():.3f} | {f.std():.3f} |",
                           flush=True)
     raise SystemExit
@@ -232,21 +236,21 @@ if args.mc_features:
     print_header("run", "condition", "generation", "setting", "MCs seeing both colours", "speaker on black only",
                  "speaker on grey only", "speaker differs by colour", "speaker always on / off",
                  "MCs hearing and not", "Sc follows the sound", "Sc the opposite", "Sc constant")
-    for info, g, genes, setting, config in (
-            (info, g, genes, setting, ad.Config.coerce(info.config).with_overrides([] if setting == "as evolved" else [setting]))
-            for info, g, genes in generation_bests(args.mc_features) for setting in ["as evolved"] + args.overrides):
-        t = mc_features(genes, config)
-        b, gr = t["speaker on black"], t["speaker on grey"]
-        seen = b.notna() & gr.notna()
-        b, gr = b[seen], gr[seen]
-        h, s = t["Sc = 1 hearing"], t["Sc = 1 silent"]
-        both = h.notna() & s.notna()
-        h, s = h[both], s[both]
-        print(f"| {info.run} | {info.condition} | {g} | {setting} | {seen.sum()} | {((b > .8) & (gr < .2)).sum()} | "
-              f"{((gr > .8) & (b < .2)).sum()} | {((b - gr).abs() > .5).sum()} | "
-              f"{((b > .9) & (gr > .9)).sum()} / {((b < .1) & (gr < .1)).sum()} | {both.sum()} | "
-              f"{((h > .8) & (s < .2)).sum()} | {((h < .2) & (s > .8)).sum()} | "
-              f"{(((h > .9) & (s > .9)) | ((h < .1) & (s < .1))).sum()} |", flush=True)
+    for info, g, genes in generation_bests(args.mc_features):
+        for setting in ["as evolved"] + args.overrides:
+            config = ad.Config.coerce(info.config).with_overrides([] if setting == "as evolved" else [setting])
+            t = mc_features(genes, config)
+            b, gr = t["speaker on black"], t["speaker on grey"]
+            seen = b.notna() & gr.notna()
+            b, gr = b[seen], gr[seen]
+            h, s = t["Sc = 1 hearing"], t["Sc = 1 silent"]
+            both = h.notna() & s.notna()
+            h, s = h[both], s[both]
+            print(f"| {info.run} | {info.condition} | {g} | {setting} | {seen.sum()} | {((b > .8) & (gr < .2)).sum()} | "
+                  f"{((gr > .8) & (b < .2)).sum()} | {((b - gr).abs() > .5).sum()} | "
+                  f"{((b > .9) & (gr > .9)).sum()} / {((b < .1) & (gr < .1)).sum()} | {both.sum()} | "
+                  f"{((h > .8) & (s < .2)).sum()} | {((h < .2) & (s > .8)).sum()} | "
+                  f"{(((h > .9) & (s > .9)) | ((h < .1) & (s < .1))).sum()} |", flush=True)
     raise SystemExit
 
 if args.zone_overlap:
