@@ -2,6 +2,7 @@
 its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py data/replication/champions [--children 200] [--probability 0.05]
     python experiments/diagnose.py data/replication/champions --sound-loop 3
+    python experiments/diagnose.py runs/lights-inside-fs-speaker --scan-bests 20
     python experiments/diagnose.py data/replication/champions --categorisation
     python experiments/diagnose.py runs/oracle-paper --mirror
     python experiments/diagnose.py runs/oracle-paper --sc-weights
@@ -17,9 +18,11 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py data/replication/lights-inside-te-earned/champions --post-under door.friction=0.5 --runs 6
     python experiments/diagnose.py runs/lights-inside-te-earned --continue-from 3393 --more 600 --set door.friction=0.5 --runs 6
     python experiments/diagnose.py runs/lights-inside-te-earned --continue-from 3393 --clones --more 500 --runs 6
+    python experiments/diagnose.py runs/lights-inside-fs-speaker --continue-from 4800 --more 1200 --runs 4
 """
 
 import argparse
+import time
 
 import numpy as np
 
@@ -73,6 +76,12 @@ parser.add_argument("--continue-from", type=int, metavar="GENERATION",
                     help="Instead: each run replayed from its seed to GENERATION (checked against the "
                          "store), then continued --more generations as evolved and with each --set.")
 parser.add_argument("--more", type=int, default=600)
+parser.add_argument("--reseed", type=int, metavar="SEED",
+                    help="With --continue-from: the continuation draws its random numbers from this seed.")
+parser.add_argument("--store-to", metavar="DIRECTORY",
+                    help="With --continue-from: also store each continuation as a run of a new store, its "
+                         "generations from the one continued from on, so that its champion can be shipped, "
+                         "verified and replayed.")
 parser.add_argument("--clones", action="store_true",
                     help="With --continue-from: start from 80 copies of the run's best of GENERATION instead "
                          "of its replayed population.")
@@ -85,6 +94,9 @@ parser.add_argument("--save-bests", metavar="NPZ",
 parser.add_argument("--post-under", nargs="+", metavar="FIELD=VALUE",
                     help="Instead: each champion post-evaluated (24 orders x 10) as evolved and with each "
                          "setting changed.")
+parser.add_argument("--scan-bests", type=int, metavar="STEP",
+                    help="Post-evaluate the best of every STEP-th generation (24 orders x 1, then the five "
+                         "best again x 10): does a run hold a better group than its champion?")
 parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
@@ -118,6 +130,34 @@ def champions():
             if info.done and (not args.runs or info.run in args.runs):
                 yield info, select_genotype(store, info.run, "best")
 
+
+if args.scan_bests:
+    from acoustic_duet.post import post_evaluate, summarise
+
+    def success(genes, config, repetitions):
+        return summarise(post_evaluate(genes, config, seed=5, repetitions=repetitions))["success %"].to_numpy()
+
+    print_header("run", "scanned", "two-way at 24 x 1 (>= 50 % in all four)", "champion: generation, E10 / E01 / E00 / E11 %",
+                 "best scanned (by its worst environment, then its mean): generation, F, E10 / E01 / E00 / E11 % (24 x 10)")
+    with ad.RunStore.open(args.store) as store:
+        infos = [i for i in store.runs() if i.done and (not args.runs or i.run in args.runs)]
+        for info in infos:
+            last = store.best_genotype(info.run, None)
+            champion_generation = last[0]
+            scanned = []
+            for g in range(0, info.done, args.scan_bests):
+                _, _, f, genes = store.best_genotype(info.run, g)
+                rates = success(genes, info.config, 1)
+                scanned.append(((rates.min(), rates.mean()), g, f, genes))
+            two_way = sum(1 for (worst, _), *_ in scanned if worst >= 50)
+            top = sorted(scanned, key=lambda t: t[0], reverse=True)[:5]
+            again = [(success(genes, info.config, 10), g, f) for _, g, f, genes in top]
+            best = max(again, key=lambda t: (t[0].min(), t[0].mean()))
+            champ = success(last[3], info.config, 10)
+            fmt = lambda a: " / ".join(f"{v:.0f}" for v in a)
+            print(f"| {info.run} | {len(scanned)} | {two_way} | {champion_generation}, {fmt(champ)} "
+                  f"| {best[1]}, {best[2]:.3f}, {fmt(best[0])} |", flush=True)
+    raise SystemExit
 
 if args.sc_weights:
     from acoustic_duet.diagnosis import sc_weight_sweep
@@ -348,6 +388,7 @@ if args.continue_from is not None:
     with ad.RunStore.open(args.store) as store:
         infos = [i for i in store.runs() if not args.runs or i.run in args.runs]
         stored = {i.run: store.history(i.run).set_index("generation")["best"] for i in infos}
+        checkpoints = {i.run: store.checkpoint(i.run) for i in infos}
     sampled = {}
     for info in infos:
         config = ad.Config.coerce(info.config)
@@ -355,6 +396,8 @@ if args.continue_from is not None:
             with ad.RunStore.open(args.store) as store:
                 best = store.best_genotype(info.run, args.continue_from)[3]
             population = np.repeat(best[None], config["ga.population"], 0)
+        elif checkpoints[info.run] and checkpoints[info.run][0] == args.continue_from:
+            population = checkpoints[info.run][1]  # a run continued past its last generation
         else:
             evo = _core.Evolution(config.to_json(), info.seed, 1)
             while evo.generation < args.continue_from:
@@ -364,9 +407,21 @@ if args.continue_from is not None:
         settings = [] if args.only_set else [("as evolved", [])]
         for label, overrides in settings + [(o, [o]) for o in args.overrides]:
             cfg = config.with_overrides(overrides)
-            evo = _core.Evolution(cfg.to_json(), info.seed, 1, args.continue_from, population)
+            seed = info.seed if args.reseed is None else args.reseed
+            evo = _core.Evolution(cfg.to_json(), seed, 1, args.continue_from, population)
+            target = None
+            if args.store_to:
+                from acoustic_duet.runs import code_version
+
+                target = ad.RunStore.open(args.store_to, write=True, create=True)
+                stored_run = target.add_run(seed, cfg, args.continue_from + args.more, code_version(),
+                                            f"{info.condition} (run {info.run}) from generation {args.continue_from}: {label}")
             for k in range(args.more):
+                started = time.perf_counter()
                 s = evo.step()
+                if target:
+                    target.commit_generation(stored_run, s, evo.population(), evo.generation, seed,
+                                             time.perf_counter() - started)
                 if k % 50 == 0 or k == args.more - 1:
                     sampled[f"{info.run}/{label}/{s['generation']}"] = np.asarray(s["best_genotype"])
                     if args.save_bests:
@@ -375,6 +430,9 @@ if args.continue_from is not None:
                     success = " / ".join(f"{summary.loc[e, 'success %']:.0f}" for e in ad.ENVIRONMENTS)
                     print(f"| {info.run} | {info.condition} | {label} | {s['generation']} | {s['best']:.3f} | {success} "
                           f"| {summary['crash %'].mean():.0f} |", flush=True)
+            if target:
+                target.set_status(stored_run, "finished")
+                target.close()
     raise SystemExit
 
 if args.sound_loop is not None:

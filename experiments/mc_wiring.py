@@ -26,8 +26,9 @@ gain = 1 + 12 * rng.random(N)
 rate = DT / 10 ** (-1 + 3 * rng.random((N, 6)))
 
 
-def speaker_share(colour: float, fs_neuron: int, si_neuron: int) -> np.ndarray:
-    y, heard, on = np.zeros((N, 6)), np.zeros(N), np.zeros(N)
+def speaker_share(colour: float, fs_neuron: int, si_neuron: int) -> tuple[np.ndarray, np.ndarray]:
+    """Share of the time on the zone with the speaker on, and how often it switched there."""
+    y, heard, on, switches = np.zeros((N, 6)), np.zeros(N), np.zeros(N), np.zeros(N)
     for t in range(WHITE + ZONE):
         fs = 0.0 if t < WHITE else colour
         inputs = np.zeros((N, 6))
@@ -36,14 +37,25 @@ def speaker_share(colour: float, fs_neuron: int, si_neuron: int) -> np.ndarray:
         firing = 1 / (1 + np.exp(-(y + bias)))
         y = y + rate * (-y + np.einsum("nj,nji->ni", firing, weights) + inputs)
         speaker = y[:, 4] + bias[:, 4] >= 0
+        switches += (speaker != (heard > 0)) * (t > WHITE)
         heard = speaker.astype(float)
         on += speaker * (t >= WHITE)
-    return on / ZONE
+    return on / ZONE, switches
 
 
-print("| wiring | speaker share black - grey >= 0.5 | >= 0.9 |")
-print("|---|---|---|")
+def share(mask: np.ndarray) -> str:
+    return f"{mask.mean():.2%} (1 in {1 / max(mask.mean(), 1 / N):.0f})"
+
+
+# a burst on black: the speaker on for 20-80 % of the zone's 6 s, switching at least 4 times,
+# and silent on grey, as the paper's g4 begins its protocol (section 5)
+print("| wiring | speaker share black - grey >= 0.5 | >= 0.9 | on black only, steady (>= 0.9, <= 1 switch) "
+      "| on black only, in bursts |")
+print("|---|---|---|---|---|")
 for name, (fs_neuron, si_neuron) in WIRINGS.items():
-    gap = np.abs(speaker_share(1.0, fs_neuron, si_neuron) - speaker_share(0.5, fs_neuron, si_neuron))
-    cells = [f"{(gap >= t).mean():.2%} (1 in {1 / max((gap >= t).mean(), 1 / N):.0f})" for t in (0.5, 0.9)]
-    print(f"| {name} | {' | '.join(cells)} |")
+    black, black_switches = speaker_share(1.0, fs_neuron, si_neuron)
+    grey, _ = speaker_share(0.5, fs_neuron, si_neuron)
+    gap, silent_on_grey = np.abs(black - grey), grey <= 0.1
+    steady = silent_on_grey & (black >= 0.9) & (black_switches <= 1)
+    bursts = silent_on_grey & (black >= 0.2) & (black <= 0.8) & (black_switches >= 4)
+    print(f"| {name} | {share(gap >= 0.5)} | {share(gap >= 0.9)} | {share(steady)} | {share(bursts)} |")

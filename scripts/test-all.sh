@@ -12,7 +12,7 @@ if ! command -v chromium >/dev/null 2>&1; then
   fi
 fi
 pip install -e ".[test]"
-# this checks the evaluation engine at every lane width the processor can run against the
-# scalar loop, bit for bit (duet_core::engine)
+# this checks the evaluation engine at every lane width the processor can run against its
+# width of one lane, bit for bit (duet_core::engine)
 cargo test --workspace --release
 python -m pytest
