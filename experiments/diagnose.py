@@ -145,8 +145,7 @@ if args.scan_bests:
             last = store.best_genotype(info.run, None)
             champion_generation = last[0]
             scanned = []
-            for g in range(0, info.done, args.scan_bests):
-                _, _, f, genes = store.best_genotype(info.run, g)
+            for g, _, f, genes in store.generation_bests(info.run)[::args.scan_bests]:
                 rates = success(genes, info.config, 1)
                 scanned.append(((rates.min(), rates.mean()), g, f, genes))
             two_way = sum(1 for (worst, _), *_ in scanned if worst >= 50)

@@ -187,6 +187,26 @@ def test_champions_store_keeps_each_runs_best_and_re_evaluates_it(duet, tmp_path
     assert again.returncode != 0 and "already holds" in again.stderr
 
 
+def test_champions_can_keep_a_named_generation_beside_the_best(duet, tmp_path):
+    out = tmp_path / "full"
+    duet("evolve", "--generations", 5, "--seed", 3, "--out", out, *TINY, check=True)
+    full = ad.load_run(out)
+    best = full.best_record()[0]
+    other = next(g for g in range(5) if g != best)
+    duet("champions", out, "--out", tmp_path / "champ", "--also", f"0:{other}", check=True)
+    small = ad.load_run(tmp_path / "champ")
+    assert sorted(small.history.generation) == sorted({best, other})
+    assert small.best_record()[0] == best
+    with ad.RunStore.open(tmp_path / "champ") as store, ad.RunStore.open(out) as source:
+        assert np.array_equal(store.best_genotype(0, other)[3], source.best_genotype(0, other)[3])
+    ok = duet("verify", tmp_path / "champ")
+    assert ok.returncode == 0 and "identical to the bit" in ok.stdout
+    for bad, named in ((f"0:{99}", "generation 99"), ("0-1", "RUN:GENERATION")):
+        proc = duet("champions", out, "--out", tmp_path / f"bad{len(bad)}", "--also", bad)
+        assert proc.returncode != 0 and named in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "bad4").exists()
+
+
 def test_the_champion_of_a_run_stopped_early_records_the_generations_it_had(duet, tmp_path):
     out = tmp_path / "full"
     duet("evolve", "--generations", 3, "--out", out, *TINY, check=True)

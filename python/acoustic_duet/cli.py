@@ -227,13 +227,21 @@ def verify(directory, threads, every) -> None:
 @cli.command()
 @click.argument("directory", type=click.Path(file_okay=False))
 @click.option("--out", required=True, type=click.Path(file_okay=False), help="Directory of the new, small store.")
-def champions(directory, out) -> None:
+@click.option("--also", "also", multiple=True, metavar="RUN:GENERATION",
+              help="Keep that generation's best of that run too (repeatable), e.g. a group found after the champion.")
+def champions(directory, out, also) -> None:
     """Copy each run's champion (and the keys that re-evaluate it) into a small store that
     post-evaluate, trace, replay and verify work on without the full history."""
     from .store import RunStore
 
+    extra: dict[int, list[int]] = {}
+    for item in also:
+        run, _, generation = item.partition(":")
+        if not (run.isdigit() and generation.isdigit()):
+            raise click.BadParameter(f"{item!r}: expected RUN:GENERATION, two integers >= 0", param_hint="--also")
+        extra.setdefault(int(run), []).append(int(generation))
     with RunStore.open(directory) as store:
-        copied = store.copy_champions(out)
+        copied = store.copy_champions(out, extra)
     click.echo(f"{len(copied)} champion(s) copied into {out}")
 
 

@@ -462,27 +462,36 @@ class RunStore:
         return [(int(g), int(i), float(f), _array(blob, (67,))) for g, i, f, blob in rows]
 
     @_guarded
-    def copy_champions(self, target: str | os.PathLike) -> list[int]:
+    def copy_champions(self, target: str | os.PathLike, also: Optional[dict[int, list[int]]] = None) -> list[int]:
         """A new store at ``target`` holding every run (seed, config, condition, code version)
         with only the generation row of its champion, the genotype with the highest fitness
-        over the run, together with the keys that re-evaluate it (seed, generation, index)."""
+        over the run, together with the keys that re-evaluate it (seed, generation, index);
+        ``also`` names more generations to keep, by run ({run: [generation, ...]})."""
+        also = also or {}
+        for run, generations in also.items():
+            done = {g for g, *_ in self.generation_bests(run)} if run in {i.run for i in self.runs()} else set()
+            missing = [g for g in generations if g not in done]
+            if missing:
+                raise StoreError(f"run {run} has no stored generation {missing[0]} to copy")
         champions = []  # read before the new store is made, so that a damaged store leaves none behind
         for info in self.runs():
             if info.done:
                 g, _, _, _ = self.best_genotype(info.run)
-                champions.append((info, self._db.execute("SELECT * FROM generations WHERE run = ? AND generation = ?",
-                                                         (info.run, g)).fetchone()))
+                kept = sorted({g, *also.get(info.run, [])})
+                champions.append((info, [self._db.execute("SELECT * FROM generations WHERE run = ? AND generation = ?",
+                                                          (info.run, k)).fetchone() for k in kept]))
         dest = RunStore.open(target, write=True, create=True)
         try:
             if dest.runs():
                 raise StoreError(f"{str(target)!r} already holds a run store")
             copied = []
-            for info, row in champions:
+            for info, rows in champions:
                 # a run stopped early is recorded with the generations it had, not those planned
                 run = dest.add_run(info.seed, info.config, min(info.done, info.generations), info.code_version,
                                    info.condition)
                 with dest._transaction():
-                    dest._db.execute(f"INSERT INTO generations VALUES ({', '.join('?' * 11)})", (run, *row[1:]))
+                    for row in rows:
+                        dest._db.execute(f"INSERT INTO generations VALUES ({', '.join('?' * 11)})", (run, *row[1:]))
                     dest._db.execute("UPDATE runs SET status = 'finished', elapsed = ? WHERE run = ?",
                                      (info.elapsed, run))
                 copied.append(run)
