@@ -414,7 +414,7 @@ if args.continue_from is not None:
 
                 target = ad.RunStore.open(args.store_to, write=True, create=True)
                 stored_run = target.add_run(seed, cfg, args.continue_from + args.more, code_version(),
-                                            f"{info.condition} (run {info.run}) from generation {args.continue_from}: {label}")
+                                            f"{info.condition} (seed {info.seed}) from generation {args.continue_from}: {label}")
             for k in range(args.more):
                 started = time.perf_counter()
                 s = evo.step()

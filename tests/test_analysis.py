@@ -154,6 +154,24 @@ def test_the_protocol_figure_traces_the_run_asked_for(duet, store, tmp_path):
     assert bad.returncode != 0 and "--protocol-run 7" in bad.stderr and "Traceback" not in bad.stderr
 
 
+def test_the_protocol_figure_traces_the_genotype_asked_for(duet, tmp_path):
+    from acoustic_duet.analysis import trace_champion
+
+    store = tmp_path / "store"
+    duet("evolve", "--generations", 8, "--seed", 5, "--out", store, *TINY, check=True)
+    generations = [str(g) for g in range(8)]
+    traces = {which: trace_champion(store, 0, which)[1] for which in ["best", *generations]}
+    # a generation whose best is traced differently from the champion, so that the figure can tell
+    which = next(w for w in generations if not traces[w][["r0_x", "r1_x"]].equals(traces["best"][["r0_x", "r1_x"]]))
+    duet("figures", store, "--out", tmp_path / which, "--protocol-genotype", which, check=True)
+    drawn = pd.read_csv(tmp_path / which / "fig4_protocol.csv")
+    frame = traces[which]
+    assert len(drawn) == len(frame)
+    assert (drawn.floor_lower + drawn.floor_upper).sum() == pytest.approx((frame.r0_FS + frame.r1_FS).sum())
+    bad = duet("figures", store, "--out", tmp_path / "bad", "--protocol-genotype", "soon")
+    assert bad.returncode != 0 and "soon" in bad.stderr and "Traceback" not in bad.stderr
+
+
 def test_the_replication_summary_script_reads_a_store(store):
     import subprocess
     import sys

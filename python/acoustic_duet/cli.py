@@ -293,6 +293,9 @@ genotype_option = click.option("--genotype", "which", default="best", show_defau
 role = click.Choice(["lower", "upper", "both"])
 protocol_run_option = click.option("--protocol-run", default=None, type=click.IntRange(min=0),
                                    help="Run whose champion the protocol figure traces (default: the one that succeeds most).")
+protocol_genotype_option = click.option("--protocol-genotype", default="best", show_default=True,
+                                        help="Which of that run's genotypes the protocol figure traces: best, last, or a "
+                                             "generation number.")
 
 
 def _sequence(text: str) -> list[str]:
@@ -392,11 +395,12 @@ def trace(directory, run, which, sequence, seed, out) -> None:
 @click.option("--out", default="figures", show_default=True, type=click.Path(file_okay=False))
 @click.option("--seed", default=0, show_default=True, type=click.IntRange(0, 2**63 - 1), help="Seed of the traced sequence.")
 @protocol_run_option
-def figures(directories, out, seed, protocol_run) -> None:
+@protocol_genotype_option
+def figures(directories, out, seed, protocol_run, protocol_genotype) -> None:
     """Draw the paper's figures (PNG, SVG and the CSV behind each) from stored runs."""
     from .report import make_figures
 
-    for name, paths in make_figures(list(directories), out, seed, protocol_run).items():
+    for name, paths in make_figures(list(directories), out, seed, protocol_run, protocol_genotype).items():
         click.echo(f"{name}: {', '.join(str(p) for p in paths)}")
 
 
@@ -405,12 +409,14 @@ def figures(directories, out, seed, protocol_run) -> None:
 @click.option("--out", default="report.md", show_default=True, type=click.Path(dir_okay=False))
 @click.option("--seed", default=0, show_default=True, type=click.IntRange(0, 2**63 - 1))
 @protocol_run_option
-def report(directories, out, seed, protocol_run) -> None:
+@protocol_genotype_option
+def report(directories, out, seed, protocol_run, protocol_genotype) -> None:
     """Write one Markdown and HTML report: configuration, runs, tables, figures, protocol
     measures, interventions and what each run's best group does."""
     from .report import make_report
 
-    md, page = make_report(list(directories), out, seed, protocol_run=protocol_run)
+    md, page = make_report(list(directories), out, seed, protocol_run=protocol_run,
+                           protocol_genotype=protocol_genotype)
     click.echo(f"{md}\n{page}")
 
 

@@ -68,7 +68,7 @@ def _oracle_until(refs: list[RunRef]) -> int:
 
 
 def make_figures(directories: list[str], out: str | Path, seed: int = 0,
-                 protocol_run: Optional[int] = None) -> dict[str, list[Path]]:
+                 protocol_run: Optional[int] = None, protocol_genotype: str = "best") -> dict[str, list[Path]]:
     out = Path(out)
     refs = run_refs(directories)
     histories, summaries, interventions, _ = _collect(refs)
@@ -77,9 +77,10 @@ def make_figures(directories: list[str], out: str | Path, seed: int = 0,
         made["success"] = success_heatmap(summaries, out)
     ref = _protocol_ref(refs, summaries, protocol_run)
     if ref is not None:
-        champ, frame, trials, _ = trace_champion(ref.directory, ref.run, "best", seed=seed)
+        champ, frame, trials, _ = trace_champion(ref.directory, ref.run, protocol_genotype, seed=seed)
+        which = "best genotype" if protocol_genotype == "best" else "genotype"
         made["protocol"] = protocol_traces(frame, trials, out,
-                                           title=f"{ref.label}, best genotype (generation {champ.generation}): sound signals")
+                                           title=f"{ref.label}, {which} (generation {champ.generation}): sound signals")
     made["interventions"] = intervention_bars(interventions, out)
     return made
 
@@ -145,14 +146,14 @@ def describe(label: str, summary, measures) -> str:
 
 
 def make_report(directories: list[str], out: str | Path, seed: int = 0, with_measures: bool = True,
-                protocol_run: Optional[int] = None) -> tuple[Path, Path]:
+                protocol_run: Optional[int] = None, protocol_genotype: str = "best") -> tuple[Path, Path]:
     import markdown
 
     out = Path(out)
     fig_dir = out.parent / (out.stem + "_figures")
     refs = run_refs(directories)
     histories, summaries, interventions, posts = _collect(refs)
-    figures = make_figures(directories, fig_dir, seed, protocol_run)
+    figures = make_figures(directories, fig_dir, seed, protocol_run, protocol_genotype)
     rel = lambda p: p.relative_to(out.parent).as_posix()
     md = ["# acoustic-duet report", ""]
     md += ["Stores: " + ", ".join(f"`{d}`" for d in directories), ""]
