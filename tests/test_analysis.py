@@ -189,3 +189,14 @@ def test_the_replication_summary_script_reads_a_store(store):
     assert all(0 <= float(c) <= 100 for c in cells[4:8] + cells[12:13])
     assert all(c == "-" or 0 <= float(c) <= 100 for c in cells[8:12])  # "-": no phase 2 reached
     assert out.rstrip().endswith("of 1 runs successful (more than 98% in every environment).")
+
+
+def test_the_fitness_figure_of_a_history_that_starts_late_keeps_its_size(tmp_path):
+    from PIL import Image
+
+    from acoustic_duet.figures import fitness_curves
+
+    late = pd.DataFrame({"generation": [5466, 5470], "best": [3.4, 3.38], "mean": [3.0, 3.1]})
+    paths = fitness_curves({"continued": late}, tmp_path)
+    width, height = Image.open(next(p for p in paths if p.suffix == ".png")).size
+    assert width < 3 * height, (width, height)

@@ -26,6 +26,20 @@ def test_a_shipped_champion_reproduces_its_documented_success_rates():
         assert abs(again.loc[env, "success %"] / 100 - p) <= tolerance, (run, env, p, again.loc[env, "success %"])
 
 
+def test_the_group_that_succeeds_everywhere_reproduces_its_documented_rates():
+    shipped = DATA / "lights-inside-fs-speaker-continued"
+    documented = pd.read_csv(shipped / "post_g5470.csv", index_col=0)
+    assert (documented["success %"] > 98).all()
+    with ad.RunStore.open(shipped / "champions") as store:
+        genes, config = store.best_genotype(0, 5470)[3], store.run(0).config
+    again = summarise(post_evaluate(genes, config, seed=1, repetitions=4))
+    for env in ad.ENVIRONMENTS:
+        p = documented.loc[env, "success %"] / 100
+        n = again.loc[env, "trials"]
+        tolerance = 4 * math.sqrt(max(p * (1 - p), 0.01) / n)
+        assert abs(again.loc[env, "success %"] / 100 - p) <= tolerance, (env, p, again.loc[env, "success %"])
+
+
 def test_every_champion_verifies_to_the_bit(duet):
     for champions, runs in ((DATA / "champions", 10), (DATA / "sc-trial-end" / "champions", 10),
                             (DATA / "sc-trial-end-partner-voice" / "champions", 6),
@@ -34,7 +48,9 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "lights-inside-incremental" / "champions", 2),
                             (DATA / "lights-inside-handover" / "champions", 2),
                             (DATA / "lights-inside-handover-unbroken" / "champions", 4),
-                            (DATA / "lights-inside-te-earned" / "champions", 10)):
+                            (DATA / "lights-inside-te-earned" / "champions", 10),
+                            (DATA / "lights-inside-fs-speaker" / "champions", 10),
+                            (DATA / "lights-inside-fs-speaker-continued" / "champions", 1)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 

@@ -80,7 +80,8 @@ def fitness_curves(histories: dict[str, "object"], out: Path, oracle_until: int 
         ax.plot(h.generation, h.best, linewidth=0.9, label=label)
         rows.append(pd.DataFrame({"run": label, "generation": h.generation, "best": h.best, "mean": h["mean"]}))
     ax.axhline(3.4, color="grey", linestyle=":", linewidth=1)
-    ax.text(0, 3.42, "maximum 3.4", color="grey", fontsize=8, va="bottom")
+    # x in axes units: a history that starts late (a continued run) must not stretch the figure to 0
+    ax.text(0.01, 3.42, "maximum 3.4", color="grey", fontsize=8, va="bottom", transform=ax.get_yaxis_transform())
     ax.set(xlabel="generation", ylabel="fitness F of the best group", ylim=(0, 3.6),
            title="Fitness of the best group per generation")
     if len(histories) <= 12:
