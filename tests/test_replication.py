@@ -5,6 +5,7 @@ import math
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 import acoustic_duet as ad
 from acoustic_duet.post import post_evaluate, summarise
@@ -26,12 +27,16 @@ def test_a_shipped_champion_reproduces_its_documented_success_rates():
         assert abs(again.loc[env, "success %"] / 100 - p) <= tolerance, (run, env, p, again.loc[env, "success %"])
 
 
-def test_the_group_that_succeeds_everywhere_reproduces_its_documented_rates():
-    shipped = DATA / "lights-inside-fs-speaker-continued"
-    documented = pd.read_csv(shipped / "post_g5470.csv", index_col=0)
+@pytest.mark.parametrize("study, run, generation, table", [
+    ("lights-inside-fs-speaker-continued", 0, 5470, "post_g5470.csv"),
+    ("lights-inside-fs-speaker-16", 6, 1740, "post_run6_g1740.csv"),
+])
+def test_the_groups_that_succeed_everywhere_reproduce_their_documented_rates(study, run, generation, table):
+    shipped = DATA / study
+    documented = pd.read_csv(shipped / table, index_col=0)
     assert (documented["success %"] > 98).all()
     with ad.RunStore.open(shipped / "champions") as store:
-        genes, config = store.best_genotype(0, 5470)[3], store.run(0).config
+        genes, config = store.best_genotype(run, generation)[3], store.run(run).config
     again = summarise(post_evaluate(genes, config, seed=1, repetitions=4))
     for env in ad.ENVIRONMENTS:
         p = documented.loc[env, "success %"] / 100
@@ -50,7 +55,8 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "lights-inside-handover-unbroken" / "champions", 4),
                             (DATA / "lights-inside-te-earned" / "champions", 10),
                             (DATA / "lights-inside-fs-speaker" / "champions", 10),
-                            (DATA / "lights-inside-fs-speaker-continued" / "champions", 1)):
+                            (DATA / "lights-inside-fs-speaker-continued" / "champions", 1),
+                            (DATA / "lights-inside-fs-speaker-16" / "champions", 7)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
