@@ -56,7 +56,7 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "lights-inside-te-earned" / "champions", 10),
                             (DATA / "lights-inside-fs-speaker" / "champions", 10),
                             (DATA / "lights-inside-fs-speaker-continued" / "champions", 1),
-                            (DATA / "lights-inside-fs-speaker-16" / "champions", 7)):
+                            (DATA / "lights-inside-fs-speaker-16" / "champions", 8)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
