@@ -142,8 +142,7 @@ if args.scan_bests:
     with ad.RunStore.open(args.store) as store:
         infos = [i for i in store.runs() if i.done and (not args.runs or i.run in args.runs)]
         for info in infos:
-            last = store.best_genotype(info.run, None)
-            champion_generation = last[0]
+            champion_generation, _, _, champion_genes = store.best_genotype(info.run)
             scanned = []
             for g, _, f, genes in store.generation_bests(info.run)[::args.scan_bests]:
                 rates = success(genes, info.config, 1)
@@ -152,7 +151,7 @@ if args.scan_bests:
             top = sorted(scanned, key=lambda t: t[0], reverse=True)[:5]
             again = [(success(genes, info.config, 10), g, f) for _, g, f, genes in top]
             best = max(again, key=lambda t: (t[0].min(), t[0].mean()))
-            champ = success(last[3], info.config, 10)
+            champ = success(champion_genes, info.config, 10)
             fmt = lambda a: " / ".join(f"{v:.0f}" for v in a)
             print(f"| {info.run} | {len(scanned)} | {two_way} | {champion_generation}, {fmt(champ)} "
                   f"| {best[1]}, {best[2]:.3f}, {fmt(best[0])} |", flush=True)
@@ -382,6 +381,7 @@ if args.post_under:
 if args.continue_from is not None:
     from acoustic_duet import _core
     from acoustic_duet.post import post_evaluate, summarise
+    from acoustic_duet.runs import code_version
 
     print_header("run", "condition", "continued", "generation", "best F", "E10 / E01 / E00 / E11 %", "crash %")
     with ad.RunStore.open(args.store) as store:
@@ -410,8 +410,6 @@ if args.continue_from is not None:
             evo = _core.Evolution(cfg.to_json(), seed, 1, args.continue_from, population)
             target = None
             if args.store_to:
-                from acoustic_duet.runs import code_version
-
                 target = ad.RunStore.open(args.store_to, write=True, create=True)
                 stored_run = target.add_run(seed, cfg, args.continue_from + args.more, code_version(),
                                             f"{info.condition} (seed {info.seed}) from generation {args.continue_from}: {label}")

@@ -468,18 +468,21 @@ class RunStore:
         over the run, together with the keys that re-evaluate it (seed, generation, index);
         ``also`` names more generations to keep, by run ({run: [generation, ...]})."""
         also = also or {}
-        for run, generations in also.items():
-            done = {g for g, *_ in self.generation_bests(run)} if run in {i.run for i in self.runs()} else set()
-            missing = [g for g in generations if g not in done]
-            if missing:
-                raise StoreError(f"run {run} has no stored generation {missing[0]} to copy")
+        infos = self.runs()
+        for run in set(also) - {info.run for info in infos if info.done}:
+            raise StoreError(f"run {run} has no stored generation to copy")
         champions = []  # read before the new store is made, so that a damaged store leaves none behind
-        for info in self.runs():
+        for info in infos:
             if info.done:
                 g, _, _, _ = self.best_genotype(info.run)
-                kept = sorted({g, *also.get(info.run, [])})
-                champions.append((info, [self._db.execute("SELECT * FROM generations WHERE run = ? AND generation = ?",
-                                                          (info.run, k)).fetchone() for k in kept]))
+                rows = []
+                for k in sorted({g, *also.get(info.run, [])}):
+                    row = self._db.execute("SELECT * FROM generations WHERE run = ? AND generation = ?",
+                                           (info.run, k)).fetchone()
+                    if row is None:
+                        raise StoreError(f"run {info.run} has no stored generation {k} to copy")
+                    rows.append(row)
+                champions.append((info, rows))
         dest = RunStore.open(target, write=True, create=True)
         try:
             if dest.runs():
