@@ -207,6 +207,27 @@ def test_champions_can_keep_a_named_generation_beside_the_best(duet, tmp_path):
     assert not (tmp_path / "bad4").exists()
 
 
+def test_the_champion_rule_for_ties_picks_the_first_or_the_last_generation_at_the_highest_fitness(duet, tmp_path):
+    out = tmp_path / "full"
+    duet("evolve", "--generations", 5, "--seed", 3, "--out", out, *TINY, check=True)
+    with sqlite3.connect(out / "runs.sqlite") as db:  # two generations tie above every other
+        db.execute("UPDATE generations SET best = 9.0 WHERE generation IN (1, 3)")
+    from acoustic_duet.analysis import select_genotype
+    with RunStore.open(out) as store:
+        assert store.best_genotype(0)[0] == 1 and store.best_genotype(0, ties="last")[0] == 3
+        assert select_genotype(store, 0, "best").generation == 1
+        assert select_genotype(store, 0, "latest-best").generation == 3
+        with pytest.raises(ad.StoreError, match="ties 'middle'"):
+            store.best_genotype(0, ties="middle")
+    duet("champions", out, "--out", tmp_path / "last", "--ties", "last", check=True)
+    assert ad.load_run(tmp_path / "last").best_record()[0] == 3
+    duet("champions", out, "--out", tmp_path / "first", "--also", "0:3", check=True)
+    assert ad.load_run(tmp_path / "first").best_record()[0] == 1
+    refused = duet("champions", out, "--out", tmp_path / "bad", "--ties", "last", "--also", "0:1")
+    assert refused.returncode != 0 and "generation 1 ties" in refused.stderr and "Traceback" not in refused.stderr
+    assert not (tmp_path / "bad").exists()
+
+
 def test_the_champion_of_a_run_stopped_early_records_the_generations_it_had(duet, tmp_path):
     out = tmp_path / "full"
     duet("evolve", "--generations", 3, "--out", out, *TINY, check=True)

@@ -24,11 +24,12 @@ class Champion:
 
 
 def select_genotype(store: RunStore, run: int, which: str = "best") -> Champion:
-    """``best``: the highest fitness over the whole run (the paper's choice); ``last``: the best
-    of the last stored generation; a number: the best of that generation."""
+    """``best``: the highest fitness over the whole run (the paper's choice), from the first
+    generation to reach it; ``latest-best``: from the last generation to reach it; ``last``: the
+    best of the last stored generation; a number: the best of that generation."""
     info = store.run(run)
-    if which == "best":
-        g, _, f, genes = store.best_genotype(run)
+    if which in ("best", "latest-best"):
+        g, _, f, genes = store.best_genotype(run, ties="first" if which == "best" else "last")
     elif which == "last":
         if info.done == 0:
             raise StoreError(f"run {run} has no stored generation")
@@ -37,7 +38,7 @@ def select_genotype(store: RunStore, run: int, which: str = "best") -> Champion:
         try:
             generation = int(which)
         except ValueError:
-            raise StoreError(f"--genotype {which!r}: expected best, last or a generation number") from None
+            raise StoreError(f"--genotype {which!r}: expected best, latest-best, last or a generation number") from None
         g, _, f, genes = store.best_genotype(run, generation)
     return Champion(info, which, g, f, genes)
 

@@ -229,7 +229,9 @@ def verify(directory, threads, every) -> None:
 @click.option("--out", required=True, type=click.Path(file_okay=False), help="Directory of the new, small store.")
 @click.option("--also", "also", multiple=True, metavar="RUN:GENERATION",
               help="Keep that generation's best of that run too (repeatable), e.g. a group found after the champion.")
-def champions(directory, out, also) -> None:
+@click.option("--ties", type=click.Choice(["first", "last"]), default="first", show_default=True,
+              help="Of the generations that reach a run's highest fitness, the champion is the first or the last.")
+def champions(directory, out, also, ties) -> None:
     """Copy each run's champion (and the keys that re-evaluate it) into a small store that
     post-evaluate, trace, replay and verify work on without the full history."""
     from .store import RunStore
@@ -241,7 +243,7 @@ def champions(directory, out, also) -> None:
             raise click.BadParameter(f"{item!r}: expected RUN:GENERATION, two integers >= 0", param_hint="--also")
         extra.setdefault(int(run), []).append(int(generation))
     with RunStore.open(directory) as store:
-        copied = store.copy_champions(out, extra)
+        copied = store.copy_champions(out, extra, ties)
     click.echo(f"{len(copied)} champion(s) copied into {out}")
 
 
@@ -289,12 +291,13 @@ def export(directory, fmt, out) -> None:
 
 run_option = click.option("--run", "run", default=0, show_default=True, type=click.IntRange(min=0), help="Run number in the store.")
 genotype_option = click.option("--genotype", "which", default="best", show_default=True,
-                               help="best (highest fitness over the run), last, or a generation number.")
+                               help="best (the highest fitness over the run, first generation to reach it), "
+                                    "latest-best (the last generation to reach it), last, or a generation number.")
 role = click.Choice(["lower", "upper", "both"])
 protocol_run_option = click.option("--protocol-run", default=None, type=click.IntRange(min=0),
                                    help="Run whose champion the protocol figure traces (default: the one that succeeds most).")
 protocol_genotype_option = click.option("--protocol-genotype", default="best", show_default=True,
-                                        help="Which of that run's genotypes the protocol figure traces: best, last, or a "
+                                        help="Which of that run's genotypes the protocol figure traces: best, latest-best, last, or a "
                                              "generation number.")
 
 

@@ -36,6 +36,9 @@ from .config import Config
 DB_NAME = "runs.sqlite"
 LOCK_NAME = "store.lock"
 SCHEMA_VERSION = 1
+#: How a run's champion is chosen among the generations that tie at its highest fitness: the
+#: SQL order of their generation numbers (docs/replication.md, choosing the champion).
+CHAMPION_TIES = {"first": "ASC", "last": "DESC"}
 #: The status of a salvaged run whose checkpoint was lost: kept to be read, never continued.
 READ_ONLY = "read-only"
 
@@ -433,15 +436,19 @@ class RunStore:
             " WHERE run = ? ORDER BY generation", self._db, params=(run,))
 
     @_guarded
-    def best_genotype(self, run: int, generation: Optional[int] = None) -> tuple[int, int, float, np.ndarray]:
+    def best_genotype(self, run: int, generation: Optional[int] = None,
+                      ties: str = "first") -> tuple[int, int, float, np.ndarray]:
         """(generation, index, fitness, genotype) of a generation's best, or, with no
-        generation, of the best over the whole run."""
+        generation, of the best over the whole run: of the generations whose best reached the
+        run's highest fitness, the first (``ties="first"``) or the last (``"last"``)."""
+        if ties not in CHAMPION_TIES:
+            raise StoreError(f"ties {ties!r}: expected one of {', '.join(CHAMPION_TIES)}")
         if generation is None:
             # a run evolved incrementally is judged only on the generations after its oracle stage
             first = first_generation_without_oracle(self.run(run).config)
             row = self._db.execute(
                 "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? AND generation >= ?"
-                " ORDER BY best DESC, generation ASC LIMIT 1", (run, first)).fetchone()
+                f" ORDER BY best DESC, generation {CHAMPION_TIES[ties]} LIMIT 1", (run, first)).fetchone()
             if row is None and first:
                 raise StoreError(f"run {run} has no stored generation after its oracle stage "
                                  f"(generation {first}: controller.oracle_generations + oracle_handover)")
@@ -462,11 +469,14 @@ class RunStore:
         return [(int(g), int(i), float(f), _array(blob, (67,))) for g, i, f, blob in rows]
 
     @_guarded
-    def copy_champions(self, target: str | os.PathLike, also: Optional[dict[int, list[int]]] = None) -> list[int]:
+    def copy_champions(self, target: str | os.PathLike, also: Optional[dict[int, list[int]]] = None,
+                       ties: str = "first") -> list[int]:
         """A new store at ``target`` holding every run (seed, config, condition, code version)
         with only the generation row of its champion, the genotype with the highest fitness
-        over the run, together with the keys that re-evaluate it (seed, generation, index);
-        ``also`` names more generations to keep, by run ({run: [generation, ...]})."""
+        over the run (the first or the last generation to reach it, by ``ties``), together with
+        the keys that re-evaluate it (seed, generation, index); ``also`` names more generations
+        to keep, by run ({run: [generation, ...]}). In the copy the champion is the run's best
+        with either rule, so a kept generation that would take its place is refused."""
         also = also or {}
         infos = self.runs()
         for run in set(also) - {info.run for info in infos if info.done}:
@@ -474,13 +484,18 @@ class RunStore:
         champions = []  # read before the new store is made, so that a damaged store leaves none behind
         for info in infos:
             if info.done:
-                g, _, _, _ = self.best_genotype(info.run)
+                g, _, champion_fitness, _ = self.best_genotype(info.run, ties=ties)
                 rows = []
                 for k in sorted({g, *also.get(info.run, [])}):
                     row = self._db.execute("SELECT * FROM generations WHERE run = ? AND generation = ?",
                                            (info.run, k)).fetchone()
                     if row is None:
                         raise StoreError(f"run {info.run} has no stored generation {k} to copy")
+                    if k < g and self._db.execute(
+                            "SELECT best FROM generations WHERE run = ? AND generation = ?",
+                            (info.run, k)).fetchone()[0] >= champion_fitness:
+                        raise StoreError(f"run {info.run}: generation {k} ties the champion's fitness "
+                                         f"({champion_fitness:.4f}, generation {g}) and comes first, so the copy's champion would be it")
                     rows.append(row)
                 champions.append((info, rows))
         dest = RunStore.open(target, write=True, create=True)
