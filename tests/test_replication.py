@@ -45,6 +45,16 @@ def test_the_groups_that_succeed_everywhere_reproduce_their_documented_rates(stu
         assert abs(again.loc[env, "success %"] / 100 - p) <= tolerance, (env, p, again.loc[env, "success %"])
 
 
+@pytest.mark.parametrize("study", ["lights-inside-fs-speaker-16", "lights-inside-fs-speaker-16-more"])
+def test_the_named_preset_is_the_condition_its_studies_ran(study):
+    from acoustic_duet.experiment import load_experiment
+
+    experiment = load_experiment(Path(__file__).resolve().parent.parent / "experiments" / f"{study}.toml")
+    preset = ad.Config.preset("lights-inside-fs-speaker-16")
+    assert [experiment.config(condition) for condition in experiment.conditions] == [preset]
+    assert preset != ad.Config.preset("lights-inside")
+
+
 def test_every_champion_verifies_to_the_bit(duet):
     for champions, runs in ((DATA / "champions", 10), (DATA / "sc-trial-end" / "champions", 10),
                             (DATA / "sc-trial-end-partner-voice" / "champions", 6),

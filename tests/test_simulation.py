@@ -143,7 +143,7 @@ def test_same_seed_same_trace_and_noise_switch():
         assert col in a.columns
 
 
-@pytest.mark.parametrize("preset", ["paper", "physical", "lights-inside"])
+@pytest.mark.parametrize("preset", ["paper", "physical", "lights-inside", "lights-inside-fs-speaker-16"])
 def test_scripted_reference_solves_every_environment(preset):
     summary = ad.run_scripted(trials=20, seed=4, config=preset)
     for env in ad.ENVIRONMENTS:

@@ -35,6 +35,13 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
     # its zone does not see what it sees at the door (docs/model.md, the physical preset)
     "physical": {"door": {"min_lever_sum": 20.0, "friction": 0.5}, "fitness": {"push_point_along": 14.0},
                  "arena": {"side_light_y": 40.0}},
+    # the condition in which groups that succeed in all four environments evolved from scratch:
+    # lights-inside, the two fitness readings that stop paying a held Sc and a wait at the wrong
+    # arm, the floor sensor on the speaker's neuron (the paper names MC's inputs, not their
+    # neurons), and 16 trials per evaluation instead of the paper's 8 (docs/model.md)
+    "lights-inside-fs-speaker-16": {"arena": {"side_light_y": 40.0},
+                                    "fitness": {"categorisation_span": "to_trial_end", "trial_and_error_b": "earned"},
+                                    "controller": {"fs_neuron": 5}, "evaluation": {"trials_per_environment": 4}},
 }
 
 
