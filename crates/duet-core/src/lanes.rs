@@ -228,6 +228,7 @@ impl Lanes for f64 {
 /// `(w >> 11) as f64 * 2^-53` from a word's two halves, each made exact as a double by the
 /// 2^52 trick (the vector units of x86-64 before AVX-512 cannot convert 64-bit integers):
 /// the high 21 bits times 2^32 plus the low 32 bits is the 53-bit integer exactly.
+#[cfg(target_arch = "x86_64")]
 macro_rules! unit_interval_from_halves {
     ($w:expr, $srli:ident, $and:ident, $or:ident, $set1:ident, $cast:ident, $sub:ident, $mul:ident, $add:ident, $set1pd:ident) => {{
         let n = $srli::<11>($w);
@@ -246,17 +247,243 @@ macro_rules! unit_interval_from_halves {
         )
     }};
 }
-pub(crate) use unit_interval_from_halves;
 
 #[cfg(not(target_arch = "x86_64"))]
-pub use plain::F64x2;
+pub type F64x2 = Plain<2>;
 #[cfg(target_arch = "x86_64")]
 pub use sse2::F64x2;
 
 #[cfg(target_arch = "x86_64")]
 pub use avx::{F64x4, F64x8};
-#[cfg(all(not(target_arch = "x86_64"), test))]
-pub use plain4::F64x4;
+
+#[cfg(any(not(target_arch = "x86_64"), test))]
+pub use portable::Plain;
+
+/// One x86 register of f64 lanes and its mask, made from that register's intrinsics: the
+/// SSE2 and the AVX lane types are this one definition with their own instructions.
+#[cfg(target_arch = "x86_64")]
+macro_rules! register_lanes {
+    (
+        $name:ident, $mask:ident, $width:literal, $pd:ty, $si:ty;
+        $set1_pd:ident, $loadu_pd:ident, $storeu_pd:ident, $add_pd:ident, $sub_pd:ident,
+        $mul_pd:ident, $div_pd:ident, $and_pd:ident, $or_pd:ident, $xor_pd:ident,
+        $andnot_pd:ident, $sqrt_pd:ident, $movemask_pd:ident, $set1_epi64x:ident,
+        $castsi_pd:ident, $castpd_si:ident, $loadu_si:ident, $storeu_si:ident,
+        $add_epi64:ident, $xor_si:ident, $or_si:ident, $and_si:ident, $slli_epi64:ident,
+        $srli_epi64:ident;
+        lt = $lt:path, le = $le:path, gt = $gt:path, ge = $ge:path, eq = $eq:path,
+        blend = $blend:path, exp = $exp:path, from_lanes = |$lane:ident| $from_lanes:expr
+    ) => {
+        #[doc = concat!($width, " f64 in one register.")]
+        #[derive(Clone, Copy, Debug)]
+        pub struct $name($pd);
+
+        #[doc = concat!($width, " lanes of all-ones or all-zeros bits, as the comparisons leave them.")]
+        #[derive(Clone, Copy, Debug)]
+        pub struct $mask($pd);
+
+        #[cfg(test)]
+        impl $name {
+            #[inline(always)]
+            pub fn new(lanes: [f64; $width]) -> Self {
+                Self(unsafe { $loadu_pd(lanes.as_ptr()) })
+            }
+
+            #[inline(always)]
+            pub fn lanes(self) -> [f64; $width] {
+                let mut out = [0.0; $width];
+                unsafe { $storeu_pd(out.as_mut_ptr(), self.0) };
+                out
+            }
+        }
+
+        impl Lane for $name {
+            #[inline(always)]
+            fn splat(x: f64) -> Self {
+                Self(unsafe { $set1_pd(x) })
+            }
+        }
+
+        binary!($name, Add, add, $add_pd);
+        binary!($name, Sub, sub, $sub_pd);
+        binary!($name, Mul, mul, $mul_pd);
+        binary!($name, Div, div, $div_pd);
+        binary!($mask, BitAnd, bitand, $and_pd);
+        binary!($mask, BitOr, bitor, $or_pd);
+
+        impl Neg for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn neg(self) -> Self {
+                Self(unsafe { $xor_pd(self.0, $set1_pd(-0.0)) })
+            }
+        }
+
+        impl Not for $mask {
+            type Output = Self;
+            #[inline(always)]
+            fn not(self) -> Self {
+                Self(unsafe { $xor_pd(self.0, $castsi_pd($set1_epi64x(-1))) })
+            }
+        }
+
+        impl Masked for $name {
+            type Mask = $mask;
+            #[inline(always)]
+            fn every(value: bool) -> $mask {
+                $mask(unsafe { $castsi_pd($set1_epi64x(-(value as i64))) })
+            }
+            #[inline(always)]
+            fn any(mask: $mask) -> bool {
+                unsafe { $movemask_pd(mask.0) != 0 }
+            }
+            // the ordered, quiet predicates: false when either side is NaN, as Rust's operators
+            #[inline(always)]
+            fn lt(self, o: Self) -> $mask {
+                $mask(unsafe { $lt(self.0, o.0) })
+            }
+            #[inline(always)]
+            fn le(self, o: Self) -> $mask {
+                $mask(unsafe { $le(self.0, o.0) })
+            }
+            #[inline(always)]
+            fn gt(self, o: Self) -> $mask {
+                $mask(unsafe { $gt(self.0, o.0) })
+            }
+            #[inline(always)]
+            fn ge(self, o: Self) -> $mask {
+                $mask(unsafe { $ge(self.0, o.0) })
+            }
+            #[inline(always)]
+            fn select(mask: $mask, yes: Self, no: Self) -> Self {
+                Self(unsafe { $blend(no.0, yes.0, mask.0) })
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                Self(unsafe { $andnot_pd($set1_pd(-0.0), self.0) })
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                Self(unsafe { $sqrt_pd(self.0) })
+            }
+        }
+
+        impl Lanes for $name {
+            const WIDTH: usize = $width;
+            #[inline(always)]
+            fn load(src: &[f64]) -> Self {
+                let src = &src[..$width];
+                Self(unsafe { $loadu_pd(src.as_ptr()) })
+            }
+            #[inline(always)]
+            fn store(self, dst: &mut [f64]) {
+                let dst = &mut dst[..$width];
+                unsafe { $storeu_pd(dst.as_mut_ptr(), self.0) }
+            }
+            #[inline(always)]
+            fn bits(mask: $mask) -> u32 {
+                unsafe { $movemask_pd(mask.0) as u32 }
+            }
+            #[inline(always)]
+            fn from_bits(bits: u32) -> $mask {
+                let $lane = |k: u32| -(((bits >> k) & 1) as i64);
+                $mask(unsafe { $castsi_pd($from_lanes) })
+            }
+            #[inline(always)]
+            fn eq(self, o: Self) -> $mask {
+                $mask(unsafe { $eq(self.0, o.0) })
+            }
+            #[inline(always)]
+            fn exp(self) -> Self {
+                Self(unsafe { $exp(self.0) })
+            }
+            type Words = $si;
+            #[inline(always)]
+            fn load_words(src: &[u64]) -> $si {
+                let src = &src[..$width];
+                unsafe { $loadu_si(src.as_ptr().cast()) }
+            }
+            #[inline(always)]
+            fn store_words(w: $si, dst: &mut [u64]) {
+                let dst = &mut dst[..$width];
+                unsafe { $storeu_si(dst.as_mut_ptr().cast(), w) }
+            }
+            #[inline(always)]
+            fn add_words(a: $si, b: $si) -> $si {
+                unsafe { $add_epi64(a, b) }
+            }
+            #[inline(always)]
+            fn xor_words(a: $si, b: $si) -> $si {
+                unsafe { $xor_si(a, b) }
+            }
+            #[inline(always)]
+            fn or_words(a: $si, b: $si) -> $si {
+                unsafe { $or_si(a, b) }
+            }
+            #[inline(always)]
+            fn shl_words<const N: i32>(a: $si) -> $si {
+                unsafe { $slli_epi64::<N>(a) }
+            }
+            #[inline(always)]
+            fn shr_words<const N: i32>(a: $si) -> $si {
+                unsafe { $srli_epi64::<N>(a) }
+            }
+            #[inline(always)]
+            fn select_words(mask: $mask, yes: $si, no: $si) -> $si {
+                unsafe { $castpd_si($blend($castsi_pd(no), $castsi_pd(yes), mask.0)) }
+            }
+            #[inline(always)]
+            fn unit_interval(w: $si) -> Self {
+                Self(unsafe {
+                    unit_interval_from_halves!(
+                        w, $srli_epi64, $and_si, $or_si, $set1_epi64x, $castsi_pd, $sub_pd, $mul_pd,
+                        $add_pd, $set1_pd
+                    )
+                })
+            }
+        }
+    };
+}
+
+/// `impl $trait for $type` by one intrinsic on the wrapped registers.
+#[cfg(target_arch = "x86_64")]
+macro_rules! binary {
+    ($type:ident, $trait:ident, $method:ident, $intrinsic:ident) => {
+        impl $trait for $type {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, o: Self) -> Self {
+                Self(unsafe { $intrinsic(self.0, o.0) })
+            }
+        }
+    };
+}
+
+#[cfg(target_arch = "x86_64")]
+mod sse2 {
+    use super::{Lane, Lanes, Masked};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+    // SAFETY (every block below): SSE2 is part of every x86-64 processor.
+
+    /// `if mask { yes } else { no }` bit by bit, in the argument order of AVX's `blendv`.
+    #[inline(always)]
+    unsafe fn blend(no: __m128d, yes: __m128d, mask: __m128d) -> __m128d {
+        _mm_or_pd(_mm_and_pd(mask, yes), _mm_andnot_pd(mask, no))
+    }
+
+    register_lanes!(
+        F64x2, Mask2, 2, __m128d, __m128i;
+        _mm_set1_pd, _mm_loadu_pd, _mm_storeu_pd, _mm_add_pd, _mm_sub_pd, _mm_mul_pd, _mm_div_pd,
+        _mm_and_pd, _mm_or_pd, _mm_xor_pd, _mm_andnot_pd, _mm_sqrt_pd, _mm_movemask_pd,
+        _mm_set1_epi64x, _mm_castsi128_pd, _mm_castpd_si128, _mm_loadu_si128, _mm_storeu_si128,
+        _mm_add_epi64, _mm_xor_si128, _mm_or_si128, _mm_and_si128, _mm_slli_epi64, _mm_srli_epi64;
+        lt = _mm_cmplt_pd, le = _mm_cmple_pd, gt = _mm_cmpgt_pd, ge = _mm_cmpge_pd, eq = _mm_cmpeq_pd,
+        blend = blend, exp = crate::exp::sse2::exp_pair_checked,
+        from_lanes = |lane| _mm_set_epi64x(lane(1), lane(0))
+    );
+}
 
 #[cfg(target_arch = "x86_64")]
 mod avx {
@@ -268,201 +495,19 @@ mod avx {
     // `crate::cpu::avx2_available` said yes: the AVX2 copy of the evaluation loop, and tests
     // that ask first. Everything here is inlined into that code, which is compiled for AVX.
 
-    /// Four f64 in one AVX register.
-    #[derive(Clone, Copy, Debug)]
-    pub struct F64x4(__m256d);
-
-    /// Four lanes of all-ones or all-zeros bits, as AVX's comparisons leave them.
-    #[derive(Clone, Copy, Debug)]
-    pub struct Mask4(__m256d);
-
-    #[cfg(test)]
-    impl F64x4 {
-        #[inline(always)]
-        pub fn new(lanes: [f64; 4]) -> Self {
-            Self(unsafe { _mm256_loadu_pd(lanes.as_ptr()) })
-        }
-
-        #[inline(always)]
-        pub fn lanes(self) -> [f64; 4] {
-            let mut out = [0.0; 4];
-            unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
-            out
-        }
-    }
-
-    impl Lane for F64x4 {
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            Self(unsafe { _mm256_set1_pd(x) })
-        }
-    }
-
-    macro_rules! binary {
-        ($type:ident, $trait:ident, $method:ident, $intrinsic:ident) => {
-            impl $trait for $type {
-                type Output = Self;
-                #[inline(always)]
-                fn $method(self, o: Self) -> Self {
-                    Self(unsafe { $intrinsic(self.0, o.0) })
-                }
-            }
-        };
-    }
-    binary!(F64x4, Add, add, _mm256_add_pd);
-    binary!(F64x4, Sub, sub, _mm256_sub_pd);
-    binary!(F64x4, Mul, mul, _mm256_mul_pd);
-    binary!(F64x4, Div, div, _mm256_div_pd);
-    binary!(Mask4, BitAnd, bitand, _mm256_and_pd);
-    binary!(Mask4, BitOr, bitor, _mm256_or_pd);
-
-    impl Neg for F64x4 {
-        type Output = Self;
-        #[inline(always)]
-        fn neg(self) -> Self {
-            Self(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
-        }
-    }
-
-    impl Not for Mask4 {
-        type Output = Self;
-        #[inline(always)]
-        fn not(self) -> Self {
-            Self(unsafe { _mm256_xor_pd(self.0, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))) })
-        }
-    }
-
-    impl Masked for F64x4 {
-        type Mask = Mask4;
-        #[inline(always)]
-        fn every(value: bool) -> Mask4 {
-            Mask4(unsafe { _mm256_castsi256_pd(_mm256_set1_epi64x(-(value as i64))) })
-        }
-        #[inline(always)]
-        fn any(mask: Mask4) -> bool {
-            unsafe { _mm256_movemask_pd(mask.0) != 0 }
-        }
-        // the ordered, quiet predicates: false when either side is NaN, as Rust's operators
-        #[inline(always)]
-        fn lt(self, o: Self) -> Mask4 {
-            Mask4(unsafe { _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn le(self, o: Self) -> Mask4 {
-            Mask4(unsafe { _mm256_cmp_pd::<_CMP_LE_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn gt(self, o: Self) -> Mask4 {
-            Mask4(unsafe { _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn ge(self, o: Self) -> Mask4 {
-            Mask4(unsafe { _mm256_cmp_pd::<_CMP_GE_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn select(mask: Mask4, yes: Self, no: Self) -> Self {
-            Self(unsafe { _mm256_blendv_pd(no.0, yes.0, mask.0) })
-        }
-        #[inline(always)]
-        fn abs(self) -> Self {
-            Self(unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0) })
-        }
-        #[inline(always)]
-        fn sqrt(self) -> Self {
-            Self(unsafe { _mm256_sqrt_pd(self.0) })
-        }
-    }
-
-    impl Lanes for F64x4 {
-        const WIDTH: usize = 4;
-        #[inline(always)]
-        fn load(src: &[f64]) -> Self {
-            let src = &src[..4];
-            Self(unsafe { _mm256_loadu_pd(src.as_ptr()) })
-        }
-        #[inline(always)]
-        fn store(self, dst: &mut [f64]) {
-            let dst = &mut dst[..4];
-            unsafe { _mm256_storeu_pd(dst.as_mut_ptr(), self.0) }
-        }
-        #[inline(always)]
-        fn bits(mask: Mask4) -> u32 {
-            unsafe { _mm256_movemask_pd(mask.0) as u32 }
-        }
-        #[inline(always)]
-        fn from_bits(bits: u32) -> Mask4 {
-            let lane = |k: u32| -(((bits >> k) & 1) as i64);
-            Mask4(unsafe {
-                _mm256_castsi256_pd(_mm256_set_epi64x(lane(3), lane(2), lane(1), lane(0)))
-            })
-        }
-        #[inline(always)]
-        fn eq(self, o: Self) -> Mask4 {
-            Mask4(unsafe { _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn exp(self) -> Self {
-            Self(unsafe { crate::exp::avx2::exp_quad_checked(self.0) })
-        }
-        type Words = __m256i;
-        #[inline(always)]
-        fn load_words(src: &[u64]) -> __m256i {
-            let src = &src[..4];
-            unsafe { _mm256_loadu_si256(src.as_ptr().cast()) }
-        }
-        #[inline(always)]
-        fn store_words(w: __m256i, dst: &mut [u64]) {
-            let dst = &mut dst[..4];
-            unsafe { _mm256_storeu_si256(dst.as_mut_ptr().cast(), w) }
-        }
-        #[inline(always)]
-        fn add_words(a: __m256i, b: __m256i) -> __m256i {
-            unsafe { _mm256_add_epi64(a, b) }
-        }
-        #[inline(always)]
-        fn xor_words(a: __m256i, b: __m256i) -> __m256i {
-            unsafe { _mm256_xor_si256(a, b) }
-        }
-        #[inline(always)]
-        fn or_words(a: __m256i, b: __m256i) -> __m256i {
-            unsafe { _mm256_or_si256(a, b) }
-        }
-        #[inline(always)]
-        fn shl_words<const N: i32>(a: __m256i) -> __m256i {
-            unsafe { _mm256_slli_epi64::<N>(a) }
-        }
-        #[inline(always)]
-        fn shr_words<const N: i32>(a: __m256i) -> __m256i {
-            unsafe { _mm256_srli_epi64::<N>(a) }
-        }
-        #[inline(always)]
-        fn select_words(mask: Mask4, yes: __m256i, no: __m256i) -> __m256i {
-            unsafe {
-                _mm256_castpd_si256(_mm256_blendv_pd(
-                    _mm256_castsi256_pd(no),
-                    _mm256_castsi256_pd(yes),
-                    mask.0,
-                ))
-            }
-        }
-        #[inline(always)]
-        fn unit_interval(w: __m256i) -> Self {
-            Self(unsafe {
-                super::unit_interval_from_halves!(
-                    w,
-                    _mm256_srli_epi64,
-                    _mm256_and_si256,
-                    _mm256_or_si256,
-                    _mm256_set1_epi64x,
-                    _mm256_castsi256_pd,
-                    _mm256_sub_pd,
-                    _mm256_mul_pd,
-                    _mm256_add_pd,
-                    _mm256_set1_pd
-                )
-            })
-        }
-    }
+    register_lanes!(
+        F64x4, Mask4, 4, __m256d, __m256i;
+        _mm256_set1_pd, _mm256_loadu_pd, _mm256_storeu_pd, _mm256_add_pd, _mm256_sub_pd,
+        _mm256_mul_pd, _mm256_div_pd, _mm256_and_pd, _mm256_or_pd, _mm256_xor_pd, _mm256_andnot_pd,
+        _mm256_sqrt_pd, _mm256_movemask_pd, _mm256_set1_epi64x, _mm256_castsi256_pd,
+        _mm256_castpd_si256, _mm256_loadu_si256, _mm256_storeu_si256, _mm256_add_epi64,
+        _mm256_xor_si256, _mm256_or_si256, _mm256_and_si256, _mm256_slli_epi64, _mm256_srli_epi64;
+        lt = _mm256_cmp_pd::<_CMP_LT_OQ>, le = _mm256_cmp_pd::<_CMP_LE_OQ>,
+        gt = _mm256_cmp_pd::<_CMP_GT_OQ>, ge = _mm256_cmp_pd::<_CMP_GE_OQ>,
+        eq = _mm256_cmp_pd::<_CMP_EQ_OQ>, blend = _mm256_blendv_pd,
+        exp = crate::exp::avx2::exp_quad_checked,
+        from_lanes = |lane| _mm256_set_epi64x(lane(3), lane(2), lane(1), lane(0))
+    );
 
     /// Eight f64 in two AVX registers: each operation is two of [`F64x4`]'s.
     #[derive(Clone, Copy, Debug)]
@@ -619,63 +664,54 @@ mod avx {
     }
 }
 
-/// [`F64x4`] lane by lane, for the tests: they check it, and the scalar, against AVX. The
-/// simulation uses four lanes only with AVX.
-#[cfg(test)]
-#[allow(dead_code)]
-mod plain4 {
-    use super::{Lane, Masked};
+#[cfg(any(not(target_arch = "x86_64"), test))]
+mod portable {
+    use super::{Lane, Lanes, Masked};
+    use std::array::from_fn;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
+    /// `N` f64 lanes in an array, every operation the scalar's, lane by lane: the lanes where
+    /// the processor has no vector copy, and the reference the vector types are tested against.
     #[derive(Clone, Copy, Debug)]
-    pub struct F64x4([f64; 4]);
+    pub struct Plain<const N: usize>(pub [f64; N]);
 
+    /// One flag per lane.
     #[derive(Clone, Copy, Debug)]
-    pub struct Mask4([bool; 4]);
+    pub struct PlainMask<const N: usize>([bool; N]);
 
-    impl F64x4 {
+    impl<const N: usize> Plain<N> {
         #[inline(always)]
-        pub fn new(lanes: [f64; 4]) -> Self {
-            Self(lanes)
-        }
-
-        #[inline(always)]
-        pub fn lanes(self) -> [f64; 4] {
-            self.0
-        }
-
-        #[inline(always)]
-        fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> Mask4 {
-            Mask4(std::array::from_fn(|k| f(self.0[k], o.0[k])))
+        fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> PlainMask<N> {
+            PlainMask(from_fn(|k| f(self.0[k], o.0[k])))
         }
     }
 
-    impl Lane for F64x4 {
+    impl<const N: usize> Lane for Plain<N> {
         #[inline(always)]
         fn splat(x: f64) -> Self {
-            Self([x; 4])
+            Self([x; N])
         }
     }
 
     macro_rules! lane_op {
         ($type:ident, $trait:ident, $method:ident, $op:tt) => {
-            impl $trait for $type {
+            impl<const N: usize> $trait for $type<N> {
                 type Output = Self;
                 #[inline(always)]
                 fn $method(self, o: Self) -> Self {
-                    Self(std::array::from_fn(|k| self.0[k] $op o.0[k]))
+                    Self(from_fn(|k| self.0[k] $op o.0[k]))
                 }
             }
         };
     }
-    lane_op!(F64x4, Add, add, +);
-    lane_op!(F64x4, Sub, sub, -);
-    lane_op!(F64x4, Mul, mul, *);
-    lane_op!(F64x4, Div, div, /);
-    lane_op!(Mask4, BitAnd, bitand, &);
-    lane_op!(Mask4, BitOr, bitor, |);
+    lane_op!(Plain, Add, add, +);
+    lane_op!(Plain, Sub, sub, -);
+    lane_op!(Plain, Mul, mul, *);
+    lane_op!(Plain, Div, div, /);
+    lane_op!(PlainMask, BitAnd, bitand, &);
+    lane_op!(PlainMask, BitOr, bitor, |);
 
-    impl Neg for F64x4 {
+    impl<const N: usize> Neg for Plain<N> {
         type Output = Self;
         #[inline(always)]
         fn neg(self) -> Self {
@@ -683,7 +719,7 @@ mod plain4 {
         }
     }
 
-    impl Not for Mask4 {
+    impl<const N: usize> Not for PlainMask<N> {
         type Output = Self;
         #[inline(always)]
         fn not(self) -> Self {
@@ -691,41 +727,35 @@ mod plain4 {
         }
     }
 
-    impl Masked for F64x4 {
-        type Mask = Mask4;
+    impl<const N: usize> Masked for Plain<N> {
+        type Mask = PlainMask<N>;
         #[inline(always)]
-        fn every(value: bool) -> Mask4 {
-            Mask4([value; 4])
+        fn every(value: bool) -> PlainMask<N> {
+            PlainMask([value; N])
         }
         #[inline(always)]
-        fn any(mask: Mask4) -> bool {
-            mask.0.iter().any(|&m| m)
+        fn any(mask: PlainMask<N>) -> bool {
+            mask.0.contains(&true)
         }
         #[inline(always)]
-        fn lt(self, o: Self) -> Mask4 {
+        fn lt(self, o: Self) -> PlainMask<N> {
             self.test(o, |a, b| a < b)
         }
         #[inline(always)]
-        fn le(self, o: Self) -> Mask4 {
+        fn le(self, o: Self) -> PlainMask<N> {
             self.test(o, |a, b| a <= b)
         }
         #[inline(always)]
-        fn gt(self, o: Self) -> Mask4 {
+        fn gt(self, o: Self) -> PlainMask<N> {
             self.test(o, |a, b| a > b)
         }
         #[inline(always)]
-        fn ge(self, o: Self) -> Mask4 {
+        fn ge(self, o: Self) -> PlainMask<N> {
             self.test(o, |a, b| a >= b)
         }
         #[inline(always)]
-        fn select(mask: Mask4, yes: Self, no: Self) -> Self {
-            Self(std::array::from_fn(|k| {
-                if mask.0[k] {
-                    yes.0[k]
-                } else {
-                    no.0[k]
-                }
-            }))
+        fn select(mask: PlainMask<N>, yes: Self, no: Self) -> Self {
+            Self(from_fn(|k| f64::select(mask.0[k], yes.0[k], no.0[k])))
         }
         #[inline(always)]
         fn abs(self) -> Self {
@@ -736,285 +766,76 @@ mod plain4 {
             Self(self.0.map(f64::sqrt))
         }
     }
-}
 
-#[cfg(target_arch = "x86_64")]
-mod sse2 {
-    use super::{Lane, Lanes, Masked};
-    use std::arch::x86_64::*;
-    use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
-
-    // SAFETY (every block below): SSE2 is part of every x86-64 processor.
-
-    /// Two f64 in one SSE2 register.
-    #[derive(Clone, Copy, Debug)]
-    pub struct F64x2(__m128d);
-
-    #[cfg(test)]
-    impl F64x2 {
-        #[inline(always)]
-        pub fn new(lanes: [f64; 2]) -> Self {
-            Self(unsafe { _mm_loadu_pd(lanes.as_ptr()) })
-        }
-
-        #[inline(always)]
-        pub fn lanes(self) -> [f64; 2] {
-            let mut out = [0.0; 2];
-            unsafe { _mm_storeu_pd(out.as_mut_ptr(), self.0) };
-            out
-        }
-    }
-
-    impl Lane for F64x2 {
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            Self(unsafe { _mm_set1_pd(x) })
-        }
-    }
-
-    impl Add for F64x2 {
-        type Output = Self;
-        #[inline(always)]
-        fn add(self, o: Self) -> Self {
-            Self(unsafe { _mm_add_pd(self.0, o.0) })
-        }
-    }
-
-    impl Sub for F64x2 {
-        type Output = Self;
-        #[inline(always)]
-        fn sub(self, o: Self) -> Self {
-            Self(unsafe { _mm_sub_pd(self.0, o.0) })
-        }
-    }
-
-    impl Mul for F64x2 {
-        type Output = Self;
-        #[inline(always)]
-        fn mul(self, o: Self) -> Self {
-            Self(unsafe { _mm_mul_pd(self.0, o.0) })
-        }
-    }
-
-    impl Div for F64x2 {
-        type Output = Self;
-        #[inline(always)]
-        fn div(self, o: Self) -> Self {
-            Self(unsafe { _mm_div_pd(self.0, o.0) })
-        }
-    }
-
-    impl Neg for F64x2 {
-        type Output = Self;
-        #[inline(always)]
-        fn neg(self) -> Self {
-            Self(unsafe { _mm_xor_pd(self.0, _mm_set1_pd(-0.0)) })
-        }
-    }
-
-    /// Two lanes of all-ones or all-zeros bits, as SSE2's comparisons leave them.
-    #[derive(Clone, Copy, Debug)]
-    pub struct Mask2(__m128d);
-
-    impl BitAnd for Mask2 {
-        type Output = Self;
-        #[inline(always)]
-        fn bitand(self, o: Self) -> Self {
-            Self(unsafe { _mm_and_pd(self.0, o.0) })
-        }
-    }
-
-    impl BitOr for Mask2 {
-        type Output = Self;
-        #[inline(always)]
-        fn bitor(self, o: Self) -> Self {
-            Self(unsafe { _mm_or_pd(self.0, o.0) })
-        }
-    }
-
-    impl Not for Mask2 {
-        type Output = Self;
-        #[inline(always)]
-        fn not(self) -> Self {
-            Self(unsafe { _mm_xor_pd(self.0, _mm_castsi128_pd(_mm_set1_epi64x(-1))) })
-        }
-    }
-
-    impl Masked for F64x2 {
-        type Mask = Mask2;
-        #[inline(always)]
-        fn every(value: bool) -> Mask2 {
-            Mask2(unsafe { _mm_castsi128_pd(_mm_set1_epi64x(-(value as i64))) })
-        }
-        #[inline(always)]
-        fn any(mask: Mask2) -> bool {
-            unsafe { _mm_movemask_pd(mask.0) != 0 }
-        }
-        // SSE2's ordered predicates: false when either side is NaN, as Rust's operators
-        #[inline(always)]
-        fn lt(self, o: Self) -> Mask2 {
-            Mask2(unsafe { _mm_cmplt_pd(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn le(self, o: Self) -> Mask2 {
-            Mask2(unsafe { _mm_cmple_pd(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn gt(self, o: Self) -> Mask2 {
-            Mask2(unsafe { _mm_cmpgt_pd(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn ge(self, o: Self) -> Mask2 {
-            Mask2(unsafe { _mm_cmpge_pd(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn select(mask: Mask2, yes: Self, no: Self) -> Self {
-            Self(unsafe { _mm_or_pd(_mm_and_pd(mask.0, yes.0), _mm_andnot_pd(mask.0, no.0)) })
-        }
-        #[inline(always)]
-        fn abs(self) -> Self {
-            Self(unsafe { _mm_andnot_pd(_mm_set1_pd(-0.0), self.0) })
-        }
-        #[inline(always)]
-        fn sqrt(self) -> Self {
-            Self(unsafe { _mm_sqrt_pd(self.0) })
-        }
-    }
-
-    impl Lanes for F64x2 {
-        const WIDTH: usize = 2;
+    impl<const N: usize> Lanes for Plain<N> {
+        const WIDTH: usize = N;
         #[inline(always)]
         fn load(src: &[f64]) -> Self {
-            let src = &src[..2];
-            Self(unsafe { _mm_loadu_pd(src.as_ptr()) })
+            Self(from_fn(|k| src[k]))
         }
         #[inline(always)]
         fn store(self, dst: &mut [f64]) {
-            let dst = &mut dst[..2];
-            unsafe { _mm_storeu_pd(dst.as_mut_ptr(), self.0) }
+            dst[..N].copy_from_slice(&self.0);
         }
         #[inline(always)]
-        fn bits(mask: Mask2) -> u32 {
-            unsafe { _mm_movemask_pd(mask.0) as u32 }
+        fn bits(mask: PlainMask<N>) -> u32 {
+            (0..N).fold(0, |bits, k| bits | (mask.0[k] as u32) << k)
         }
         #[inline(always)]
-        fn from_bits(bits: u32) -> Mask2 {
-            let lane = |k: u32| -(((bits >> k) & 1) as i64);
-            Mask2(unsafe { _mm_castsi128_pd(_mm_set_epi64x(lane(1), lane(0))) })
+        fn from_bits(bits: u32) -> PlainMask<N> {
+            PlainMask(from_fn(|k| <f64 as Lanes>::from_bits(bits >> k)))
         }
         #[inline(always)]
-        fn eq(self, o: Self) -> Mask2 {
-            Mask2(unsafe { _mm_cmpeq_pd(self.0, o.0) })
+        fn eq(self, o: Self) -> PlainMask<N> {
+            self.test(o, |a, b| a == b)
         }
         #[inline(always)]
         fn exp(self) -> Self {
-            Self(unsafe { crate::exp::sse2::exp_pair_checked(self.0) })
+            Self(self.0.map(crate::exp::exp))
         }
-        type Words = __m128i;
+        type Words = [u64; N];
         #[inline(always)]
-        fn load_words(src: &[u64]) -> __m128i {
-            let src = &src[..2];
-            unsafe { _mm_loadu_si128(src.as_ptr().cast()) }
-        }
-        #[inline(always)]
-        fn store_words(w: __m128i, dst: &mut [u64]) {
-            let dst = &mut dst[..2];
-            unsafe { _mm_storeu_si128(dst.as_mut_ptr().cast(), w) }
+        fn load_words(src: &[u64]) -> [u64; N] {
+            from_fn(|k| src[k])
         }
         #[inline(always)]
-        fn add_words(a: __m128i, b: __m128i) -> __m128i {
-            unsafe { _mm_add_epi64(a, b) }
+        fn store_words(w: [u64; N], dst: &mut [u64]) {
+            dst[..N].copy_from_slice(&w);
         }
         #[inline(always)]
-        fn xor_words(a: __m128i, b: __m128i) -> __m128i {
-            unsafe { _mm_xor_si128(a, b) }
+        fn add_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
+            from_fn(|k| a[k].wrapping_add(b[k]))
         }
         #[inline(always)]
-        fn or_words(a: __m128i, b: __m128i) -> __m128i {
-            unsafe { _mm_or_si128(a, b) }
+        fn xor_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
+            from_fn(|k| a[k] ^ b[k])
         }
         #[inline(always)]
-        fn shl_words<const N: i32>(a: __m128i) -> __m128i {
-            unsafe { _mm_slli_epi64::<N>(a) }
+        fn or_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
+            from_fn(|k| a[k] | b[k])
         }
         #[inline(always)]
-        fn shr_words<const N: i32>(a: __m128i) -> __m128i {
-            unsafe { _mm_srli_epi64::<N>(a) }
+        fn shl_words<const S: i32>(a: [u64; N]) -> [u64; N] {
+            a.map(f64::shl_words::<S>)
         }
         #[inline(always)]
-        fn select_words(mask: Mask2, yes: __m128i, no: __m128i) -> __m128i {
-            unsafe {
-                let m = _mm_castpd_si128(mask.0);
-                _mm_or_si128(_mm_and_si128(m, yes), _mm_andnot_si128(m, no))
-            }
+        fn shr_words<const S: i32>(a: [u64; N]) -> [u64; N] {
+            a.map(f64::shr_words::<S>)
         }
         #[inline(always)]
-        fn unit_interval(w: __m128i) -> Self {
-            Self(unsafe {
-                super::unit_interval_from_halves!(
-                    w,
-                    _mm_srli_epi64,
-                    _mm_and_si128,
-                    _mm_or_si128,
-                    _mm_set1_epi64x,
-                    _mm_castsi128_pd,
-                    _mm_sub_pd,
-                    _mm_mul_pd,
-                    _mm_add_pd,
-                    _mm_set1_pd
-                )
-            })
+        fn select_words(mask: PlainMask<N>, yes: [u64; N], no: [u64; N]) -> [u64; N] {
+            from_fn(|k| f64::select_words(mask.0[k], yes[k], no[k]))
+        }
+        #[inline(always)]
+        fn unit_interval(w: [u64; N]) -> Self {
+            Self(w.map(f64::unit_interval))
         }
     }
-}
-
-/// The same type lane by lane, where there is no SSE2 (and in tests, to check it against SSE2).
-#[cfg(any(not(target_arch = "x86_64"), test))]
-mod plain {
-    use super::Lane;
-    use std::ops::{Add, Mul, Sub};
-
-    #[derive(Clone, Copy, Debug)]
-    pub struct F64x2([f64; 2]);
-
-    impl F64x2 {
-        #[inline(always)]
-        pub fn new(lanes: [f64; 2]) -> Self {
-            Self(lanes)
-        }
-
-        #[inline(always)]
-        pub fn lanes(self) -> [f64; 2] {
-            self.0
-        }
-    }
-
-    impl Lane for F64x2 {
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            Self([x; 2])
-        }
-    }
-
-    macro_rules! lane_op {
-        ($trait:ident, $method:ident, $op:tt) => {
-            impl $trait for F64x2 {
-                type Output = Self;
-                #[inline(always)]
-                fn $method(self, o: Self) -> Self {
-                    Self([self.0[0] $op o.0[0], self.0[1] $op o.0[1]])
-                }
-            }
-        };
-    }
-    lane_op!(Add, add, +);
-    lane_op!(Sub, sub, -);
-    lane_op!(Mul, mul, *);
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{plain, plain4, Lane, Masked};
+    use super::{Lane, Masked, Plain};
 
     fn formula<T: Lane>(x: T, y: T) -> T {
         (x * y - T::splat(0.1)) * (x + y) + x * T::splat(1e-17)
@@ -1026,7 +847,7 @@ mod tests {
             let x = [i as f64 * 0.37 - 1000.0, (i as f64).sqrt() * 1e-3];
             let y = [1.0 / (i as f64 + 0.5), -(i as f64) * 1e5];
             let scalar = [0, 1].map(|k| formula(x[k], y[k]).to_bits());
-            let plain = formula(plain::F64x2::new(x), plain::F64x2::new(y)).lanes();
+            let plain = formula(Plain(x), Plain(y)).0;
             assert_eq!(plain.map(f64::to_bits), scalar);
             #[cfg(target_arch = "x86_64")]
             {
@@ -1072,9 +893,9 @@ mod tests {
             ];
             let scalar = [0, 1, 2, 3].map(|k| masked_formula(x[k], y[k]).to_bits());
             let any_less = (0..4).any(|k| x[k] < y[k]);
-            let (px, py) = (plain4::F64x4::new(x), plain4::F64x4::new(y));
-            assert_eq!(masked_formula(px, py).lanes().map(f64::to_bits), scalar);
-            assert_eq!(plain4::F64x4::any(px.lt(py)), any_less);
+            let (px, py) = (Plain(x), Plain(y));
+            assert_eq!(masked_formula(px, py).0.map(f64::to_bits), scalar);
+            assert_eq!(Plain::any(px.lt(py)), any_less);
             #[cfg(target_arch = "x86_64")]
             if crate::cpu::avx2_available() {
                 let (ax, ay) = (super::F64x4::new(x), super::F64x4::new(y));

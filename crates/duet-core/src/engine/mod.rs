@@ -588,17 +588,23 @@ mod tests {
         assert!(ends.len() * 4 > jobs.len(), "trials ending at {ends:?}");
         let setup = Setup::new(config, iv);
         let at = At(&setup, &jobs);
-        let widths: Vec<(usize, Vec<Evaluation>)> = {
-            let mut w = vec![(2, at.run::<crate::lanes::F64x2>())];
+        let widths: Vec<(&str, Vec<Evaluation>)> = {
+            let mut w = vec![
+                ("2", at.run::<crate::lanes::F64x2>()),
+                ("2, portable", at.run::<crate::lanes::Plain<2>>()),
+                ("4, portable", at.run::<crate::lanes::Plain<4>>()),
+            ];
             #[cfg(target_arch = "x86_64")]
             if crate::cpu::avx2_available() {
-                w.push((4, at.run::<crate::lanes::F64x4>()));
-                w.push((8, at.run::<crate::lanes::F64x8>()));
+                w.push(("4", at.run::<crate::lanes::F64x4>()));
+                w.push(("8", at.run::<crate::lanes::F64x8>()));
             }
             w
         };
         // and the entry point, on the widest lanes and the rayon pool
-        let widths = widths.into_iter().chain([(0, evaluate(config, &jobs, iv))]);
+        let widths = widths
+            .into_iter()
+            .chain([("widest, pooled", evaluate(config, &jobs, iv))]);
         for (width, got) in widths {
             for (n, (e, want)) in got.iter().zip(&expected).enumerate() {
                 assert_eq!(&bits(e), want, "job {n} at width {width}");
