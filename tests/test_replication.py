@@ -31,6 +31,7 @@ def test_a_shipped_champion_reproduces_its_documented_success_rates():
     ("lights-inside-fs-speaker-continued", 0, 5470, "post_g5470.csv"),
     ("lights-inside-fs-speaker-16", 6, 1740, "post_run6_g1740.csv"),
     ("lights-inside-fs-speaker-16", 6, 4799, "post_run6_g4799.csv"),
+    ("lights-inside-fs-speaker-16-more", 7, 4150, "post_run7_g4150.csv"),
 ])
 def test_the_groups_that_succeed_everywhere_reproduce_their_documented_rates(study, run, generation, table):
     shipped = DATA / study
@@ -67,7 +68,8 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "lights-inside-te-earned" / "champions", 10),
                             (DATA / "lights-inside-fs-speaker" / "champions", 10),
                             (DATA / "lights-inside-fs-speaker-continued" / "champions", 1),
-                            (DATA / "lights-inside-fs-speaker-16" / "champions", 10)):
+                            (DATA / "lights-inside-fs-speaker-16" / "champions", 10),
+                            (DATA / "lights-inside-fs-speaker-16-more" / "champions", 10)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
