@@ -491,9 +491,7 @@ class RunStore:
                                            (info.run, k)).fetchone()
                     if row is None:
                         raise StoreError(f"run {info.run} has no stored generation {k} to copy")
-                    if k < g and self._db.execute(
-                            "SELECT best FROM generations WHERE run = ? AND generation = ?",
-                            (info.run, k)).fetchone()[0] >= champion_fitness:
+                    if k < g and row[2] >= champion_fitness:  # row: run, generation, best, ...
                         raise StoreError(f"run {info.run}: generation {k} ties the champion's fitness "
                                          f"({champion_fitness:.4f}, generation {g}) and comes first, so the copy's champion would be it")
                     rows.append(row)
