@@ -224,7 +224,7 @@ def test_the_champion_rule_for_ties_picks_the_first_or_the_last_generation_at_th
     duet("champions", out, "--out", tmp_path / "first", "--also", "0:3", check=True)
     assert ad.load_run(tmp_path / "first").best_record()[0] == 1
     refused = duet("champions", out, "--out", tmp_path / "bad", "--ties", "last", "--also", "0:1")
-    assert refused.returncode != 0 and "generation 1 ties" in refused.stderr and "Traceback" not in refused.stderr
+    assert refused.returncode != 0 and "generation 1 (fitness 9.0000) would take the place" in refused.stderr and "Traceback" not in refused.stderr
     assert not (tmp_path / "bad").exists()
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sqlite3
 import sys
 from pathlib import Path
@@ -229,13 +230,31 @@ def verify(directory, threads, every) -> None:
 @click.option("--out", required=True, type=click.Path(file_okay=False), help="Directory of the new, small store.")
 @click.option("--also", "also", multiple=True, metavar="RUN:GENERATION",
               help="Keep that generation's best of that run too (repeatable), e.g. a group found after the champion.")
-@click.option("--ties", type=click.Choice(["first", "last"]), default="first", show_default=True,
-              help="Of the generations that reach a run's highest fitness, the champion is the first or the last.")
-def champions(directory, out, also, ties) -> None:
+@click.option("--ties", type=click.Choice(["first", "last"]), default=None,
+              help="Rule paper: of the generations that reach a run's highest fitness, the champion is the first "
+                   "(default) or the last.")
+@click.option("--rule", type=click.Choice(["paper", "reevaluated"]), default="paper", show_default=True,
+              help="paper: the highest fitness recorded in the run; reevaluated: of the CANDIDATES generations "
+                   "with the highest recorded fitness, the best with the highest mean over REPETITIONS fresh evaluations.")
+@click.option("--candidates", default=50, show_default=True, type=click.IntRange(min=1),
+              help="Rule reevaluated: how many leading generations compete.")
+@click.option("--repetitions", default=20, show_default=True, type=click.IntRange(min=1),
+              help="Rule reevaluated: evaluations of each candidate, on trials evolution never drew.")
+@click.option("--export", "export_path", type=click.Path(dir_okay=False),
+              help="Rule reevaluated: write every candidate's recorded and re-evaluated fitness to this CSV.")
+@threads_option
+def champions(directory, out, also, ties, rule, candidates, repetitions, export_path, threads) -> None:
     """Copy each run's champion (and the keys that re-evaluate it) into a small store that
     post-evaluate, trace, replay and verify work on without the full history."""
     from .store import RunStore
 
+    if rule == "reevaluated" and ties is not None:
+        raise click.BadParameter("applies to --rule paper only; --rule reevaluated breaks ties by the earliest "
+                                 "generation", param_hint="--ties")
+    if rule == "paper" and export_path is not None:
+        raise click.BadParameter("applies to --rule reevaluated only", param_hint="--export")
+    if export_path is not None and not os.path.isdir(os.path.dirname(os.path.abspath(export_path))):
+        raise click.BadParameter(f"{export_path!r}: its folder does not exist", param_hint="--export")
     extra: dict[int, list[int]] = {}
     for item in also:
         run, _, generation = item.partition(":")
@@ -243,8 +262,34 @@ def champions(directory, out, also, ties) -> None:
             raise click.BadParameter(f"{item!r}: expected RUN:GENERATION, two integers >= 0", param_hint="--also")
         extra.setdefault(int(run), []).append(int(generation))
     with RunStore.open(directory) as store:
-        copied = store.copy_champions(out, extra, ties)
+        chosen, table = None, None
+        if rule == "reevaluated":
+            chosen, table = _reevaluated_champions(store, candidates, repetitions, threads)
+        copied = store.copy_champions(out, extra, ties or "first", chosen)
+    if export_path is not None and table is not None:
+        table.to_csv(export_path, index=False)
     click.echo(f"{len(copied)} champion(s) copied into {out}")
+
+
+def _reevaluated_champions(store, candidates: int, repetitions: int, threads: int):
+    """({run: chosen generation}, every run's table of candidates)."""
+    import pandas as pd
+
+    from .selection import reevaluate_leaders
+
+    chosen, tables = {}, []
+    for info in store.runs():
+        if not info.done:
+            continue
+        result = reevaluate_leaders(store, info.run, candidates, repetitions, threads)
+        t = result.table.set_index("generation")
+        click.echo(f"run {info.run}: generation {result.chosen} (recorded {t.evolved_fitness[result.chosen]:.4f}, "
+                   f"re-evaluated {t.mean_fitness[result.chosen]:.4f}); the paper's rule keeps generation "
+                   f"{result.paper} (recorded {t.evolved_fitness[result.paper]:.4f}, "
+                   f"re-evaluated {t.mean_fitness[result.paper]:.4f})")
+        chosen[info.run] = result.chosen
+        tables.append(result.table)
+    return chosen, (pd.concat(tables) if tables else None)
 
 
 @cli.command()

@@ -462,6 +462,19 @@ class RunStore:
         return int(row[0]), int(row[1]), float(row[2]), _array(row[3], (67,))
 
     @_guarded
+    def leading_generations(self, run: int, count: int) -> list[tuple[int, int, float, np.ndarray]]:
+        """(generation, index, fitness, genotype) of the ``count`` generations whose best has
+        the highest fitness, highest first and, among equals, earliest first; a run evolved
+        incrementally offers only the generations after its oracle stage."""
+        first = first_generation_without_oracle(self.run(run).config)
+        rows = self._db.execute(
+            "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? AND generation >= ?"
+            " ORDER BY best DESC, generation ASC LIMIT ?", (run, first, count)).fetchall()
+        if not rows:
+            raise StoreError(f"run {run} has no stored generation to choose a champion from")
+        return [(int(g), int(i), float(f), _array(blob, (67,))) for g, i, f, blob in rows]
+
+    @_guarded
     def generation_bests(self, run: int) -> list[tuple[int, int, float, np.ndarray]]:
         rows = self._db.execute(
             "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? ORDER BY generation",
@@ -470,30 +483,34 @@ class RunStore:
 
     @_guarded
     def copy_champions(self, target: str | os.PathLike, also: Optional[dict[int, list[int]]] = None,
-                       ties: str = "first") -> list[int]:
+                       ties: str = "first", chosen: Optional[dict[int, int]] = None) -> list[int]:
         """A new store at ``target`` holding every run (seed, config, condition, code version)
         with only the generation row of its champion, the genotype with the highest fitness
-        over the run (the first or the last generation to reach it, by ``ties``), together with
-        the keys that re-evaluate it (seed, generation, index); ``also`` names more generations
-        to keep, by run ({run: [generation, ...]}). In the copy the champion is the run's best
-        with either rule, so a kept generation that would take its place is refused."""
-        also = also or {}
+        over the run (the first or the last generation to reach it, by ``ties``) or the
+        generation ``chosen`` names for the run ({run: generation}), together with the keys
+        that re-evaluate it (seed, generation, index); ``also`` names more generations to keep,
+        by run ({run: [generation, ...]}). In the copy the champion is the run's best with
+        either tie rule, so a kept generation that would take its place is refused."""
+        also, chosen = also or {}, chosen or {}
         infos = self.runs()
-        for run in set(also) - {info.run for info in infos if info.done}:
+        for run in (set(also) | set(chosen)) - {info.run for info in infos if info.done}:
             raise StoreError(f"run {run} has no stored generation to copy")
         champions = []  # read before the new store is made, so that a damaged store leaves none behind
         for info in infos:
             if info.done:
-                g, _, champion_fitness, _ = self.best_genotype(info.run, ties=ties)
+                if info.run in chosen:
+                    g, _, champion_fitness, _ = self.best_genotype(info.run, chosen[info.run])
+                else:
+                    g, _, champion_fitness, _ = self.best_genotype(info.run, ties=ties)
                 rows = []
                 for k in sorted({g, *also.get(info.run, [])}):
                     row = self._db.execute("SELECT * FROM generations WHERE run = ? AND generation = ?",
                                            (info.run, k)).fetchone()
                     if row is None:
                         raise StoreError(f"run {info.run} has no stored generation {k} to copy")
-                    if k < g and row[2] >= champion_fitness:  # row: run, generation, best, ...
-                        raise StoreError(f"run {info.run}: generation {k} ties the champion's fitness "
-                                         f"({champion_fitness:.4f}, generation {g}) and comes first, so the copy's champion would be it")
+                    if row[2] > champion_fitness or (k < g and row[2] == champion_fitness):  # row: run, generation, best, ...
+                        raise StoreError(f"run {info.run}: generation {k} (fitness {row[2]:.4f}) would take the place "
+                                         f"of the champion (generation {g}, fitness {champion_fitness:.4f}) in the copy")
                     rows.append(row)
                 champions.append((info, rows))
         dest = RunStore.open(target, write=True, create=True)

@@ -1,0 +1,66 @@
+"""Choosing a run's champion by re-evaluating its leading generations.
+
+The paper keeps the genotype with the highest fitness a run ever recorded (section 4). With a
+noisy fitness that record is partly luck: of the generations near the top, the one kept is
+often the one whose eight (here sixteen) trials happened to go well. The rule here re-scores
+the bests of the generations with the highest recorded fitness on fresh trials and keeps the
+one with the highest mean, so a lucky record no longer decides alone."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .evaluation import evaluate
+from .store import RunStore, StoreError
+
+# Re-evaluation r of every candidate uses the random stream keyed (run seed, FIRST + r, 0, k):
+# no run reaches generation 2**32, so evolution never drew these trials, and every candidate
+# meets the same trials (common random numbers), so equal genotypes score equally.
+FIRST_REEVALUATION_GENERATION = 2**32
+CHAMPION_RULES = ("paper", "reevaluated")
+
+
+@dataclass(frozen=True)
+class Reevaluation:
+    """``table``: one row per candidate, in the order of its recorded fitness (highest first,
+    earliest first among equals): run, generation, index, evolved_fitness (as recorded),
+    mean_fitness and std_fitness over the re-evaluations, chosen (True for one row).
+    ``chosen``: the generation whose best has the highest mean, the earliest on ties;
+    ``paper``: the generation the paper's rule keeps (the first candidate)."""
+
+    run: int
+    table: Any
+    chosen: int
+    paper: int
+
+
+def reevaluate_leaders(store: RunStore, run: int, candidates: int = 50, repetitions: int = 20,
+                       threads: int = 0) -> Reevaluation:
+    import pandas as pd
+
+    for name, value in (("candidates", candidates), ("repetitions", repetitions)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise StoreError(f"{name} = {value!r}: expected an integer >= 1")
+    info = store.run(run)
+    leaders = store.leading_generations(run, candidates)
+    genotypes = np.stack([genes for _, _, _, genes in leaders])
+    scores = np.stack([evaluate(genotypes, info.config, info.seed, FIRST_REEVALUATION_GENERATION + r,
+                                threads=threads, indices=[0] * len(leaders)).fitness
+                       for r in range(repetitions)])
+    means = scores.mean(axis=0)
+    generations = np.array([g for g, _, _, _ in leaders])
+    best = means == means.max()
+    chosen = int(generations[best].min())
+    table = pd.DataFrame({
+        "run": run,
+        "generation": generations,
+        "index": [i for _, i, _, _ in leaders],
+        "evolved_fitness": [f for _, _, f, _ in leaders],
+        "mean_fitness": means,
+        "std_fitness": scores.std(axis=0, ddof=1) if repetitions > 1 else np.zeros(len(leaders)),
+        "chosen": generations == chosen,
+    })
+    return Reevaluation(run, table, chosen, int(generations[0]))
