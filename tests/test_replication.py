@@ -47,7 +47,8 @@ def test_the_groups_that_succeed_everywhere_reproduce_their_documented_rates(stu
         assert abs(again.loc[env, "success %"] / 100 - p) <= tolerance, (env, p, again.loc[env, "success %"])
 
 
-@pytest.mark.parametrize("study", ["lights-inside-fs-speaker-16", "lights-inside-fs-speaker-16-more"])
+@pytest.mark.parametrize("study", ["lights-inside-fs-speaker-16", "lights-inside-fs-speaker-16-more",
+                                   "lights-inside-fs-speaker-16-fresh"])
 def test_the_named_preset_is_the_condition_its_studies_ran(study):
     from acoustic_duet.experiment import load_experiment
 
@@ -69,9 +70,25 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "lights-inside-fs-speaker" / "champions", 10),
                             (DATA / "lights-inside-fs-speaker-continued" / "champions", 1),
                             (DATA / "lights-inside-fs-speaker-16" / "champions", 10),
-                            (DATA / "lights-inside-fs-speaker-16-more" / "champions", 10)):
+                            (DATA / "lights-inside-fs-speaker-16-more" / "champions", 10),
+                            (DATA / "lights-inside-fs-speaker-16-fresh" / "champions", 10),
+                            (DATA / "lights-inside-fs-speaker-16-fresh" / "champions-reevaluated", 10)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
+
+
+def test_the_reevaluated_champions_are_the_generations_their_table_chose():
+    shipped = DATA / "lights-inside-fs-speaker-16-fresh"
+    candidates = pd.read_csv(shipped / "candidates.csv")
+    chosen = candidates[candidates.chosen].set_index("run").generation
+    assert len(chosen) == 10
+    with ad.RunStore.open(shipped / "champions-reevaluated") as store, ad.RunStore.open(shipped / "champions") as paper:
+        for run, generation in chosen.items():
+            assert store.best_genotype(run)[0] == generation
+            by_rule = candidates[candidates.run == run].iloc[0]  # the highest recorded F, the paper's champion
+            assert paper.best_genotype(run)[0] == by_rule.generation
+            top = candidates[candidates.run == run].mean_fitness.max()
+            assert candidates[(candidates.run == run) & candidates.chosen].mean_fitness.iloc[0] == top
 
 
 def test_every_screen_champion_verifies_to_the_bit(duet):
