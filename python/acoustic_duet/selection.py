@@ -20,7 +20,6 @@ from .store import RunStore, StoreError
 # no run reaches generation 2**32, so evolution never drew these trials, and every candidate
 # meets the same trials (common random numbers), so equal genotypes score equally.
 FIRST_REEVALUATION_GENERATION = 2**32
-CHAMPION_RULES = ("paper", "reevaluated")
 
 
 @dataclass(frozen=True)

@@ -441,37 +441,33 @@ class RunStore:
         """(generation, index, fitness, genotype) of a generation's best, or, with no
         generation, of the best over the whole run: of the generations whose best reached the
         run's highest fitness, the first (``ties="first"``) or the last (``"last"``)."""
-        if ties not in CHAMPION_TIES:
-            raise StoreError(f"ties {ties!r}: expected one of {', '.join(CHAMPION_TIES)}")
         if generation is None:
-            # a run evolved incrementally is judged only on the generations after its oracle stage
-            first = first_generation_without_oracle(self.run(run).config)
-            row = self._db.execute(
-                "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? AND generation >= ?"
-                f" ORDER BY best DESC, generation {CHAMPION_TIES[ties]} LIMIT 1", (run, first)).fetchone()
-            if row is None and first:
-                raise StoreError(f"run {run} has no stored generation after its oracle stage "
-                                 f"(generation {first}: controller.oracle_generations + oracle_handover)")
-        else:
-            row = self._db.execute(
-                "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? AND generation = ?",
-                (run, generation)).fetchone()
+            return self.leading_generations(run, 1, ties)[0]
+        row = self._db.execute(
+            "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? AND generation = ?",
+            (run, generation)).fetchone()
         if row is None:
-            where = "any generation" if generation is None else f"generation {generation}"
-            raise StoreError(f"run {run} has no stored {where}")
+            raise StoreError(f"run {run} has no stored generation {generation}")
         return int(row[0]), int(row[1]), float(row[2]), _array(row[3], (67,))
 
     @_guarded
-    def leading_generations(self, run: int, count: int) -> list[tuple[int, int, float, np.ndarray]]:
+    def leading_generations(self, run: int, count: int,
+                            ties: str = "first") -> list[tuple[int, int, float, np.ndarray]]:
         """(generation, index, fitness, genotype) of the ``count`` generations whose best has
-        the highest fitness, highest first and, among equals, earliest first; a run evolved
-        incrementally offers only the generations after its oracle stage."""
+        the highest fitness, highest first and, among equals, the earliest first (``ties="first"``)
+        or the latest (``"last"``); a run evolved incrementally is judged only on the generations
+        after its oracle stage."""
+        if ties not in CHAMPION_TIES:
+            raise StoreError(f"ties {ties!r}: expected one of {', '.join(CHAMPION_TIES)}")
         first = first_generation_without_oracle(self.run(run).config)
         rows = self._db.execute(
             "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? AND generation >= ?"
-            " ORDER BY best DESC, generation ASC LIMIT ?", (run, first, count)).fetchall()
+            f" ORDER BY best DESC, generation {CHAMPION_TIES[ties]} LIMIT ?", (run, first, count)).fetchall()
+        if not rows and first:
+            raise StoreError(f"run {run} has no stored generation after its oracle stage "
+                             f"(generation {first}: controller.oracle_generations + oracle_handover)")
         if not rows:
-            raise StoreError(f"run {run} has no stored generation to choose a champion from")
+            raise StoreError(f"run {run} has no stored generation")
         return [(int(g), int(i), float(f), _array(blob, (67,))) for g, i, f, blob in rows]
 
     @_guarded
@@ -498,10 +494,7 @@ class RunStore:
         champions = []  # read before the new store is made, so that a damaged store leaves none behind
         for info in infos:
             if info.done:
-                if info.run in chosen:
-                    g, _, champion_fitness, _ = self.best_genotype(info.run, chosen[info.run])
-                else:
-                    g, _, champion_fitness, _ = self.best_genotype(info.run, ties=ties)
+                g, _, champion_fitness, _ = self.best_genotype(info.run, chosen.get(info.run), ties=ties)
                 rows = []
                 for k in sorted({g, *also.get(info.run, [])}):
                     row = self._db.execute("SELECT * FROM generations WHERE run = ? AND generation = ?",
