@@ -72,13 +72,16 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "lights-inside-fs-speaker-16" / "champions", 10),
                             (DATA / "lights-inside-fs-speaker-16-more" / "champions", 10),
                             (DATA / "lights-inside-fs-speaker-16-fresh" / "champions", 10),
-                            (DATA / "lights-inside-fs-speaker-16-fresh" / "champions-reevaluated", 10)):
+                            (DATA / "lights-inside-fs-speaker-16-fresh" / "champions-reevaluated", 10),
+                            (DATA / "handover-fs-speaker-16" / "champions", 10),
+                            (DATA / "handover-fs-speaker-16" / "champions-reevaluated", 10)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
 
-def test_the_reevaluated_champions_are_the_generations_their_table_chose():
-    shipped = DATA / "lights-inside-fs-speaker-16-fresh"
+@pytest.mark.parametrize("study", ["lights-inside-fs-speaker-16-fresh", "handover-fs-speaker-16"])
+def test_the_reevaluated_champions_are_the_generations_their_table_chose(study):
+    shipped = DATA / study
     candidates = pd.read_csv(shipped / "candidates.csv")
     chosen = candidates[candidates.chosen].set_index("run").generation
     assert len(chosen) == 10
