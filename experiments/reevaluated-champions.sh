@@ -16,11 +16,5 @@ duet champions "$store" --out "$data/champions-reevaluated" --rule reevaluated -
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 cp -r "$data/champions-reevaluated" "$scratch/champions"
-runs=$(python -c "import acoustic_duet as ad; print(len(ad.RunStore.open('$store').runs()))")
-for run in $(seq 0 $((runs - 1))); do
-  duet post-evaluate "$scratch/champions" --run "$run" --repetitions 100 --export "$data/post_run${run}_reevaluated.csv"
-  for iv in "--deafen both" "--mute both" "--clamp-sc 0" "--clamp-sc 1"; do
-    duet post-evaluate "$scratch/champions" --run "$run" --repetitions 100 $iv > /dev/null
-  done
-done
+bash experiments/post-evaluate-runs.sh "$scratch/champions" "$data/post_runRUN_reevaluated.csv"
 python experiments/summary.py "$scratch/champions"

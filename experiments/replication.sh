@@ -13,13 +13,7 @@ name=$(basename "$experiment" .toml)
 store=${2:-runs/$name}
 if [ "$name" = replication ]; then data=data/replication docs=docs/replication; else data=data/replication/$name docs=docs/replication/$name; fi
 duet experiment "$experiment" --out "$store"
-runs=$(python -c "import acoustic_duet as ad; print(len(ad.RunStore.open('$store').runs()))")
 mkdir -p "$data" "$docs"
-for run in $(seq 0 $((runs - 1))); do
-  duet post-evaluate "$store" --run "$run" --repetitions 100 --export "$data/post_run$run.csv"
-  for iv in "--deafen both" "--mute both" "--clamp-sc 0" "--clamp-sc 1"; do
-    duet post-evaluate "$store" --run "$run" --repetitions 100 $iv > /dev/null
-  done
-done
+bash experiments/post-evaluate-runs.sh "$store" "$data/post_runRUN.csv"
 duet report "$store" --out "$docs/report.md"
 rm -rf "$data/champions" && duet champions "$store" --out "$data/champions"
