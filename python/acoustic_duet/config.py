@@ -42,6 +42,15 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
     "lights-inside-fs-speaker-16": {"arena": {"side_light_y": 40.0},
                                     "fitness": {"categorisation_span": "to_trial_end", "trial_and_error_b": "earned"},
                                     "controller": {"fs_neuron": 5}, "evaluation": {"trials_per_environment": 4}},
+    # and the robots placed near L3 after a success too: with the lights in the open floor a
+    # success leaves each robot at the edge of its next zone, a start the paper's arena, whose
+    # zones lie some 20 cm past the success line, never gives (docs/model.md)
+    "lights-inside-fs-speaker-16-replaced": {"arena": {"side_light_y": 40.0},
+                                             "fitness": {"categorisation_span": "to_trial_end",
+                                                         "trial_and_error_b": "earned"},
+                                             "controller": {"fs_neuron": 5},
+                                             "evaluation": {"trials_per_environment": 4},
+                                             "trial": {"after_success": "replace"}},
 }
 
 

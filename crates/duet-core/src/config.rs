@@ -148,6 +148,8 @@ config_section! {
             "See place_y_min.";
         trial_and_error: String = "touch".to_string(), "", "chosen",
             "What ends a trial as trial-and-error in phase 2: a robot that has touched both arms of the door (touch, the paper preset) or pressed on both, i.e. touched each while driving into it (press).";
+        after_success: String = "stay".to_string(), "", "paper",
+            "Where the trial after a success starts: stay (the robots are left where the success put them, the paper) or replace (placed at random near L3, as after a failure; for arenas whose zones reach the success line, docs/model.md).";
     }
 }
 
@@ -336,6 +338,14 @@ named_choice! {
 }
 
 named_choice! {
+    /// Where the trial after a success starts (MODEL 5.5, the `trial.after_success` field).
+    "trial.after_success" => pub enum AfterSuccess {
+        Stay = "stay",
+        Replace = "replace",
+    }
+}
+
+named_choice! {
     /// What counts as working an arm of the door for trial-and-error (the
     /// `trial.trial_and_error` field).
     "trial.trial_and_error" => pub enum TrialAndErrorRule {
@@ -511,6 +521,7 @@ impl Config {
             ));
         }
         TrialAndErrorRule::parse(&t.trial_and_error)?;
+        AfterSuccess::parse(&t.after_success)?;
         let c = &self.controller;
         ScSource::parse(&c.sc_source)?;
         for (name, neuron) in [("fs_neuron", c.fs_neuron), ("si_neuron", c.si_neuron)] {

@@ -510,7 +510,7 @@ impl<'s, L: Lanes> Engine<'s, L> {
         slot.trial += 1;
         let job = &jobs[slot.job];
         if slot.trial < job.order.len() {
-            self.begin_trial(k, job, outcome != Outcome::Success, observer);
+            self.begin_trial(k, job, self.s.region.places_after(outcome), observer);
             return;
         }
         let slot = self.slots[k].take().expect("a lane with a job");
@@ -660,6 +660,35 @@ mod tests {
     }
 
     #[test]
+    fn replaced_after_success_every_trial_starts_near_l3_in_trace_and_engine_alike() {
+        let near_l3 = |p: &crate::sim::Pose| {
+            p.position.x.abs() <= 15.0 && (12.0..=20.0).contains(&p.position.y.abs())
+        };
+        let population = evolved(12);
+        let orders = all_orders();
+        let mut after_success = [0, 0];
+        for (rule, n) in [("stay", 0), ("replace", 1)] {
+            let mut config = Config::default();
+            config.trial.after_success = rule.into();
+            let g = &population[2];
+            let post = post_evaluate(&config, g, 3, 1, &Intervention::NONE);
+            for (i, (e, order)) in post.iter().zip(&orders).enumerate() {
+                let (traced, trace) =
+                    trace_sequence(&config, g, 3, i as u64, order, &Intervention::NONE);
+                assert_eq!(bits(&traced), bits(e), "{rule}: trace and engine agree");
+                for (k, (_, poses)) in trace.start_poses.iter().enumerate().skip(1) {
+                    if e.trials[k - 1].outcome == Outcome::Success {
+                        after_success[n] += 1;
+                        let placed = poses.iter().all(near_l3);
+                        assert_eq!(placed, rule == "replace", "{rule}, trial {k}: {poses:?}");
+                    }
+                }
+            }
+        }
+        assert!(after_success.iter().all(|&n| n > 5), "successes to follow: {after_success:?}");
+    }
+
+    #[test]
     fn every_width_gives_the_bits_of_width_one() {
         let config = Config::default();
         let mut genotypes = evolved(24);
@@ -712,6 +741,7 @@ mod tests {
                 ("controller.oracle_handover", "4"),
             ],
             &[("arena.side_light_y", "40.0")],
+            &[("trial.after_success", "\"replace\"")],
         ];
         for variant in variants {
             let mut tree: serde_json::Value =

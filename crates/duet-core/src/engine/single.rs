@@ -24,7 +24,8 @@ use crate::task::record::{BrainState, Trace, TraceRow};
 use crate::task::trial::{Outcome, TrialState};
 
 /// A sequence of trials on one pair of robots, with the placement rules of MODEL 5.5: placed
-/// at random at the first trial and after every failure, left where they are after a success.
+/// at random at the first trial and after every failure, left where they are after a success
+/// (unless `trial.after_success` says to place them again).
 /// Trial `k` draws from `key.with_trial(k)`.
 #[derive(Debug, Clone)]
 pub struct Single {
@@ -96,7 +97,8 @@ impl Single {
     pub fn next_trial(&mut self, environment: Environment) {
         self.trial_index += 1;
         self.environment = environment;
-        self.begin(self.outcome != Some(Outcome::Success));
+        let place = self.outcome.map_or(true, |o| self.s.region.places_after(o));
+        self.begin(place);
     }
 
     /// Moves robot `i` by hand; before the first cycle this also sets its start side.

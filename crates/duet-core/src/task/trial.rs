@@ -4,7 +4,7 @@
 
 use std::f64::consts::PI;
 
-use crate::config::{Config, TrialAndErrorRule};
+use crate::config::{AfterSuccess, Config, TrialAndErrorRule};
 use crate::rng::Stream;
 use crate::sim::{Pose, Side};
 
@@ -74,12 +74,14 @@ pub struct TrialState {
     pub outcome: Option<Outcome>,
 }
 
-/// Where random placement may put a robot: |x| <= x_max, y_min <= |y| <= y_max.
+/// Where random placement may put a robot: |x| <= x_max, y_min <= |y| <= y_max; and when it
+/// does (MODEL 5.5).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PlacementRegion {
     x_max: f64,
     y_min: f64,
     y_max: f64,
+    replace_after_success: bool,
 }
 
 impl PlacementRegion {
@@ -89,7 +91,15 @@ impl PlacementRegion {
             x_max: config.trial.place_x_max,
             y_min: config.trial.place_y_min,
             y_max: config.trial.place_y_max,
+            replace_after_success: AfterSuccess::parse(&config.trial.after_success)
+                .expect("validated config")
+                == AfterSuccess::Replace,
         }
+    }
+
+    /// Whether the trial after one that ended in `outcome` starts from a fresh placement.
+    pub(crate) fn places_after(&self, outcome: Outcome) -> bool {
+        outcome != Outcome::Success || self.replace_after_success
     }
 
     pub(crate) fn draw(&self, rng: &mut Stream) -> [Pose; 2] {
