@@ -19,6 +19,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py runs/lights-inside-te-earned --continue-from 3393 --more 600 --set door.friction=0.5 --runs 6
     python experiments/diagnose.py runs/lights-inside-te-earned --continue-from 3393 --clones --more 500 --runs 6
     python experiments/diagnose.py runs/lights-inside-fs-speaker --continue-from 4800 --more 1200 --runs 4
+    python experiments/diagnose.py data/replication/lights-inside-fs-speaker-16-fresh/champions --starts
 """
 
 import argparse
@@ -97,6 +98,8 @@ parser.add_argument("--post-under", nargs="+", metavar="FIELD=VALUE",
 parser.add_argument("--scan-bests", type=int, metavar="STEP",
                     help="Post-evaluate the best of every STEP-th generation (24 orders x 1, then the five "
                          "best again x 10): does a run hold a better group than its champion?")
+parser.add_argument("--starts", action="store_true",
+                    help="Each champion's success after a success and from a placement, and its phase 1 from each.")
 parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
@@ -376,6 +379,21 @@ if args.post_under:
             success = " / ".join(f"{t.loc[e, 'success %']:.1f}" for e in ad.ENVIRONMENTS)
             print(f"| {info.run} | {info.condition} | {setting} | {success} | {t['crash %'].mean():.1f} "
                   f"| {t['trial_and_error %'].mean():.1f} | {t['timeout %'].mean():.1f} |", flush=True)
+    raise SystemExit
+
+if args.starts:
+    from acoustic_duet.diagnosis import success_by_start
+
+    print_header("run", "champion F", "trials after a success", "success after a success (anticlockwise / clockwise)",
+                 "success from a placement (anticlockwise / clockwise)", "phase 1 after a success / placed (cycles)")
+    for info, champ in champions():
+        t = success_by_start(champ.genotype, champ.run.config)
+        cell = lambda start: (f"{t.loc[start, 'anticlockwise success']:.0%} / {t.loc[start, 'clockwise success']:.0%}"
+                              if start in t.index else "-")
+        median = lambda start: f"{t.loc[start, 'phase 1 median (cycles)']:.0f}" if start in t.index else "-"
+        share = t.loc["after a success", "share of trials"] if "after a success" in t.index else 0.0
+        print(f"| g{info.run + 1} | {champ.fitness:.3f} | {share:.0%} | {cell('after a success')} | {cell('placed')} "
+              f"| {median('after a success')} / {median('placed')} |", flush=True)
     raise SystemExit
 
 if args.continue_from is not None:

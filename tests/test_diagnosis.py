@@ -217,3 +217,22 @@ def test_zone_overlap_is_part_of_phase_one():
     assert (t["both on zones (s)"] <= t["phase 1 (s)"]).all()
     # phase 1 ends once both robots have stood 6 s on their zones, the later of them at the end
     assert (t["both on zones (s)"] > 0).all() and t["phase 1 (s)"].min() >= 6
+
+
+def test_success_by_start_tells_the_trials_after_a_success_from_placed_ones():
+    from acoustic_duet.diagnosis import success_by_start
+
+    # g2 of the MM-only screen under lights-inside-fs-speaker-16: F = 3.4 on 16 trials, yet it
+    # opens the door anticlockwise almost only when a success has just left the robots at
+    # their next zone
+    run = ad.load_run(CHAMPIONS.parent / "screens" / "oracle-fs-speaker-16" / "champions", 1)
+    t = success_by_start(run.best_genotype(), run.config, evaluations=16, traces=4)
+    assert list(t.index) == ["after a success", "placed"]
+    assert t["share of trials"].sum() == pytest.approx(1.0)
+    assert t.loc["after a success", "anticlockwise success"] > 0.8 > 0.2 > t.loc["placed", "anticlockwise success"]
+    assert t.loc["after a success", "phase 1 median (cycles)"] < t.loc["placed", "phase 1 median (cycles)"]
+    replaced = run.config.with_overrides(["trial.after_success=replace"])
+    t = success_by_start(run.best_genotype(), replaced, evaluations=16, traces=4)
+    assert list(t.index) == ["placed"]
+    with pytest.raises(ValueError, match="evaluations = 0"):
+        success_by_start(run.best_genotype(), run.config, evaluations=0)

@@ -460,3 +460,47 @@ def zone_overlap(genotype: Any, config: Any = None, orders: int = 12, seed: int 
             together = (one.r0_FS.to_numpy() > 0) & (one.r1_FS.to_numpy() > 0)
             rows.append({"environment": env, "phase 1 (s)": len(one) * dt, "both on zones (s)": together.sum() * dt})
     return pd.DataFrame(rows)
+
+
+def success_by_start(genotype: Any, config: Any = None, evaluations: int = 100, traces: int = 20,
+                     seed: int = 21):
+    """How a trial's start bears on its outcome: success in trials that follow a success (the
+    robots left where it put them, unless ``trial.after_success = "replace"``) and in trials
+    that start from a placement (the first, and those after a failure), per rotation, over
+    ``evaluations`` evaluations as evolution runs them; and the median length of phase 1 from
+    each start, in the trials that reached phase 2 of ``traces`` traced four-trial sequences.
+    One row per start."""
+    import pandas as pd
+
+    from .post import trace_sequence
+
+    g = as_genotypes(genotype, "genotype")[0]
+    if not (isinstance(evaluations, int) and evaluations >= 1 and isinstance(traces, int) and traces >= 1):
+        raise ValueError(f"evaluations = {evaluations!r}, traces = {traces!r}: expected integers >= 1")
+    config = Config.coerce(config)
+    _, trials = _evaluations(g, config, seed, range(-(-evaluations // _COPIES)))
+    trials = trials.assign(ok=trials.outcome == "success").reset_index(drop=True)
+    # the trials of one evaluation are consecutive rows, in order
+    first = trials.trial == 0
+    stays = config["trial.after_success"] == "stay"
+    follows_success = ~first & trials.ok.shift(1, fill_value=False) & stays
+    trials["start"] = np.where(follows_success, "after a success", "placed")
+    phase_one = {"after a success": [], "placed": []}
+    rng = np.random.default_rng(seed)
+    for k in range(traces):
+        frame, outcomes, _ = trace_sequence(g, config, seed=seed, order=list(rng.permutation(ENVIRONMENTS)), index=k)
+        previous = None
+        for trial, outcome in enumerate(outcomes.outcome):
+            cycles = frame[frame.trial == trial]
+            if (cycles.phase == 2).any():
+                left = previous == "success" and stays
+                phase_one["after a success" if left else "placed"].append(int((cycles.phase == 1).sum()))
+            previous = outcome
+    rows = []
+    for start, group in trials.groupby("start"):
+        anticlockwise = group.environment.isin(ANTICLOCKWISE)
+        rows.append({"start": start, "share of trials": len(group) / len(trials),
+                     "anticlockwise success": group.ok[anticlockwise].mean(),
+                     "clockwise success": group.ok[~anticlockwise].mean(),
+                     "phase 1 median (cycles)": float(np.median(phase_one[start])) if phase_one[start] else np.nan})
+    return pd.DataFrame(rows).set_index("start")
