@@ -47,15 +47,19 @@ def test_the_groups_that_succeed_everywhere_reproduce_their_documented_rates(stu
         assert abs(again.loc[env, "success %"] / 100 - p) <= tolerance, (env, p, again.loc[env, "success %"])
 
 
-@pytest.mark.parametrize("study", ["lights-inside-fs-speaker-16", "lights-inside-fs-speaker-16-more",
-                                   "lights-inside-fs-speaker-16-fresh"])
-def test_the_named_preset_is_the_condition_its_studies_ran(study):
+@pytest.mark.parametrize("study, preset, differs_from", [
+    ("lights-inside-fs-speaker-16", "lights-inside-fs-speaker-16", "lights-inside"),
+    ("lights-inside-fs-speaker-16-more", "lights-inside-fs-speaker-16", "lights-inside"),
+    ("lights-inside-fs-speaker-16-fresh", "lights-inside-fs-speaker-16", "lights-inside"),
+    ("lights-inside-fs-speaker-16-replaced", "lights-inside-fs-speaker-16-replaced", "lights-inside-fs-speaker-16"),
+])
+def test_the_named_preset_is_the_condition_its_studies_ran(study, preset, differs_from):
     from acoustic_duet.experiment import load_experiment
 
     experiment = load_experiment(Path(__file__).resolve().parent.parent / "experiments" / f"{study}.toml")
-    preset = ad.Config.preset("lights-inside-fs-speaker-16")
-    assert [experiment.config(condition) for condition in experiment.conditions] == [preset]
-    assert preset != ad.Config.preset("lights-inside")
+    config = ad.Config.preset(preset)
+    assert [experiment.config(condition) for condition in experiment.conditions] == [config]
+    assert config != ad.Config.preset(differs_from)
 
 
 def test_every_champion_verifies_to_the_bit(duet):
@@ -74,12 +78,15 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "lights-inside-fs-speaker-16-fresh" / "champions", 10),
                             (DATA / "lights-inside-fs-speaker-16-fresh" / "champions-reevaluated", 10),
                             (DATA / "handover-fs-speaker-16" / "champions", 10),
-                            (DATA / "handover-fs-speaker-16" / "champions-reevaluated", 10)):
+                            (DATA / "handover-fs-speaker-16" / "champions-reevaluated", 10),
+                            (DATA / "lights-inside-fs-speaker-16-replaced" / "champions", 10),
+                            (DATA / "lights-inside-fs-speaker-16-replaced" / "champions-reevaluated", 10)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
 
-@pytest.mark.parametrize("study", ["lights-inside-fs-speaker-16-fresh", "handover-fs-speaker-16"])
+@pytest.mark.parametrize("study", ["lights-inside-fs-speaker-16-fresh", "handover-fs-speaker-16",
+                                   "lights-inside-fs-speaker-16-replaced"])
 def test_the_reevaluated_champions_are_the_generations_their_table_chose(study):
     shipped = DATA / study
     candidates = pd.read_csv(shipped / "candidates.csv")
