@@ -15,6 +15,13 @@ from typing import Any, Iterable, Mapping
 
 from . import _core
 
+_LIGHTS_INSIDE_FS_SPEAKER_16: dict[str, dict[str, Any]] = {
+    "arena": {"side_light_y": 40.0},
+    "fitness": {"categorisation_span": "to_trial_end", "trial_and_error_b": "earned"},
+    "controller": {"fs_neuron": 5},
+    "evaluation": {"trials_per_environment": 4},
+}
+
 #: Named presets: overrides applied to the defaults. ``paper`` is the model as specified; each
 #: other preset is one documented deviation from it (docs/replication.md says why).
 PRESETS: dict[str, dict[str, dict[str, Any]]] = {
@@ -39,18 +46,11 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
     # lights-inside, the two fitness readings that stop paying a held Sc and a wait at the wrong
     # arm, the floor sensor on the speaker's neuron (the paper names MC's inputs, not their
     # neurons), and 16 trials per evaluation instead of the paper's 8 (docs/model.md)
-    "lights-inside-fs-speaker-16": {"arena": {"side_light_y": 40.0},
-                                    "fitness": {"categorisation_span": "to_trial_end", "trial_and_error_b": "earned"},
-                                    "controller": {"fs_neuron": 5}, "evaluation": {"trials_per_environment": 4}},
+    "lights-inside-fs-speaker-16": _LIGHTS_INSIDE_FS_SPEAKER_16,
     # and the robots placed near L3 after a success too: with the lights in the open floor a
     # success leaves each robot at the edge of its next zone, a start the paper's arena, whose
     # zones lie some 20 cm past the success line, never gives (docs/model.md)
-    "lights-inside-fs-speaker-16-replaced": {"arena": {"side_light_y": 40.0},
-                                             "fitness": {"categorisation_span": "to_trial_end",
-                                                         "trial_and_error_b": "earned"},
-                                             "controller": {"fs_neuron": 5},
-                                             "evaluation": {"trials_per_environment": 4},
-                                             "trial": {"after_success": "replace"}},
+    "lights-inside-fs-speaker-16-replaced": {**_LIGHTS_INSIDE_FS_SPEAKER_16, "trial": {"after_success": "replace"}},
 }
 
 
