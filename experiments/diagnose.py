@@ -20,6 +20,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py runs/lights-inside-te-earned --continue-from 3393 --clones --more 500 --runs 6
     python experiments/diagnose.py runs/lights-inside-fs-speaker --continue-from 4800 --more 1200 --runs 4
     python experiments/diagnose.py data/replication/lights-inside-fs-speaker-16-fresh/champions --starts
+    python experiments/diagnose.py data/replication/lights-inside-fs-speaker-16-partner-voice/champions --sound-categorisation
 """
 
 import argparse
@@ -71,6 +72,9 @@ parser.add_argument("--f-spread", nargs="+", metavar="GENERATION",
                     help="Instead: each run's best of these generations (or 'best'): mean and sd of F over 320 "
                          "fresh evaluations of 8 and of 16 trials, with noise and placement as evolved, each "
                          "removed, and both.")
+parser.add_argument("--sound-categorisation", action="store_true",
+                    help="Instead: per champion, Sc correct in phase 2 per environment as evolved and deafened (24 x 10), "
+                         "and whether the sound sets a categorisation right in all four.")
 parser.add_argument("--crash-sites", action="store_true",
                     help="Instead: where each champion's crashed trials end, over 48 traced sequences.")
 parser.add_argument("--continue-from", type=int, metavar="GENERATION",
@@ -340,6 +344,24 @@ if args.categorisation:
                        for iv in (None, Intervention(deafen="both")))
             print(f"| g{info.run + 1} | {m['I(rotation; Sc) start of phase 2']:.2f} | {m['I(rotation; heard) phase 2']:.2f} "
                   f"| {m['I(rotation; Sc) phase 2']:.2f} | {deaf['I(rotation; Sc) phase 2']:.2f} |", flush=True)
+    raise SystemExit
+
+if args.sound_categorisation:
+    from acoustic_duet.post import Intervention, post_evaluate, summarise
+
+    # right: Sc correct in at least 79 % of phase 2 in every environment; by the sound: deafening
+    # both robots costs at least 30 points of it in some environment (a timer would not care)
+    print_header("run", "Sc correct E10 / E01 / E00 / E11 %", "deafened", "right in all four", "set by the sound")
+    right = by_sound = 0
+    for info, champ in champions():
+        sc = [summarise(post_evaluate(champ.genotype, info.config, seed=5, repetitions=10, intervention=iv))
+              ["Sc correct lower %"].to_numpy() for iv in (None, Intervention(deafen="both"))]
+        ok = sc[0].min() >= 79
+        sound = ok and (sc[0] - sc[1]).max() >= 30
+        right, by_sound = right + ok, by_sound + sound
+        fmt = lambda a: " / ".join(f"{v:.0f}" for v in a)
+        print(f"| {info.run} | {fmt(sc[0])} | {fmt(sc[1])} | {'yes' if ok else 'no'} | {'yes' if sound else 'no'} |", flush=True)
+    print(f"\nright in all four: {right}; set by the sound: {by_sound}")
     raise SystemExit
 
 if args.crash_sites:
