@@ -349,14 +349,14 @@ if args.categorisation:
 if args.sound_categorisation:
     from acoustic_duet.post import Intervention, post_evaluate, summarise
 
-    # right: Sc correct in at least 79 % of phase 2 in every environment; by the sound: deafening
+    # right: Sc correct in at least 80 % of phase 2 in every environment; by the sound: deafening
     # both robots costs at least 30 points of it in some environment (a timer would not care)
     print_header("run", "Sc correct E10 / E01 / E00 / E11 %", "deafened", "right in all four", "set by the sound")
     right = by_sound = 0
     for info, champ in champions():
         sc = [summarise(post_evaluate(champ.genotype, info.config, seed=5, repetitions=10, intervention=iv))
               ["Sc correct lower %"].to_numpy() for iv in (None, Intervention(deafen="both"))]
-        ok = sc[0].min() >= 79
+        ok = sc[0].min() >= 80
         sound = ok and (sc[0] - sc[1]).max() >= 30
         right, by_sound = right + ok, by_sound + sound
         fmt = lambda a: " / ".join(f"{v:.0f}" for v in a)
