@@ -114,6 +114,11 @@ def print_header(*columns: str) -> None:
     print("|" + "---|" * len(columns))
 
 
+def percentages(values) -> str:
+    """Rates per environment as one table cell, e.g. "100 / 98 / 0 / 0"."""
+    return " / ".join(f"{v:.0f}" for v in values)
+
+
 def generation_bests(which):
     """(run info, generation, genotype) of each run's best of generation ``which``, or with
     'best', of its champion."""
@@ -159,9 +164,8 @@ if args.scan_bests:
             again = [(success(genes, info.config, 10), g, f) for _, g, f, genes in top]
             best = max(again, key=lambda t: (t[0].min(), t[0].mean()))
             champ = success(champion_genes, info.config, 10)
-            fmt = lambda a: " / ".join(f"{v:.0f}" for v in a)
-            print(f"| {info.run} | {len(scanned)} | {two_way} | {champion_generation}, {fmt(champ)} "
-                  f"| {best[1]}, {best[2]:.3f}, {fmt(best[0])} |", flush=True)
+            print(f"| {info.run} | {len(scanned)} | {two_way} | {champion_generation}, {percentages(champ)} "
+                  f"| {best[1]}, {best[2]:.3f}, {percentages(best[0])} |", flush=True)
     raise SystemExit
 
 if args.sc_weights:
@@ -359,8 +363,7 @@ if args.sound_categorisation:
         ok = sc[0].min() >= 80
         sound = ok and (sc[0] - sc[1]).max() >= 30
         right, by_sound = right + ok, by_sound + sound
-        fmt = lambda a: " / ".join(f"{v:.0f}" for v in a)
-        print(f"| {info.run} | {fmt(sc[0])} | {fmt(sc[1])} | {'yes' if ok else 'no'} | {'yes' if sound else 'no'} |", flush=True)
+        print(f"| {info.run} | {percentages(sc[0])} | {percentages(sc[1])} | {'yes' if ok else 'no'} | {'yes' if sound else 'no'} |", flush=True)
     print(f"\nright in all four: {right}; set by the sound: {by_sound}")
     raise SystemExit
 
