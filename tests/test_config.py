@@ -34,6 +34,7 @@ def test_schema_covers_every_field_with_unit_origin_and_doc():
     (["noise.ir=2"], "noise.ir"),
     (["trial.max_cycles=-3"], "trial.max_cycles"),
     (["robot.radius=true"], "robot.radius"),
+    (["ga.selection_baseline=median"], "ga.selection_baseline.*left_out, zero"),
     (["justakey"], "section.field=value"),
 ])
 def test_bad_overrides_name_the_field(overrides, fragment):

@@ -240,7 +240,8 @@ config_section! {
         generations: u32 = 4800, "generations", "paper", "Generations per evolutionary run.";
         elite: u32 = 3, "genotypes", "paper", "Best genotypes copied unchanged into the next generation.";
         parents: u32 = 64, "genotypes", "paper", "Roulette selection draws parents from this many best genotypes.";
-        selection_epsilon: f64 = 1e-6, "", "chosen", "Added to every roulette weight f_i - f_(parents+1) so that equal fitnesses can still be drawn.";
+        selection_baseline: String = "left_out".to_string(), "", "chosen", "What roulette selection subtracts from each parent's fitness: left_out, the fitness of the best genotype left out of the parents, f_(parents+1) (after the authors' later code; the top parents take most children), or zero, the weight is the fitness itself (plain fitness-proportional selection, as the paper words it; far gentler among parents whose F are close).";
+        selection_epsilon: f64 = 1e-6, "", "chosen", "Added to every roulette weight so that equal fitnesses can still be drawn.";
         crossover_probability: f64 = 0.3, "", "chosen", "Probability that a child is a one-point crossover of two parents rather than a copy of one.";
         mutation_probability: f64 = 0.05, "", "chosen", "Per-gene probability of a Gaussian mutation.";
         mutation_sd: f64 = 0.1, "", "chosen", "Standard deviation of a mutation; genes are then clipped to [0, 1].";
@@ -342,6 +343,15 @@ named_choice! {
     "trial.after_success" => pub enum AfterSuccess {
         Stay = "stay",
         Replace = "replace",
+    }
+}
+
+named_choice! {
+    /// What roulette selection subtracts from a parent's fitness (the `ga.selection_baseline`
+    /// field).
+    "ga.selection_baseline" => pub enum SelectionBaseline {
+        LeftOut = "left_out",
+        Zero = "zero",
     }
 }
 
@@ -607,6 +617,7 @@ impl Config {
                 &format!("an integer in [1, ga.population = {}]", g.population),
             ));
         }
+        SelectionBaseline::parse(&g.selection_baseline)?;
         if !(g.selection_epsilon.is_finite() && g.selection_epsilon > 0.0) {
             return Err(Error::invalid(
                 "ga.selection_epsilon",

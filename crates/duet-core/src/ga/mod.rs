@@ -3,7 +3,7 @@
 pub mod select;
 pub mod vary;
 
-use crate::config::GaConfig;
+use crate::config::{GaConfig, SelectionBaseline};
 use crate::controller::{Genotype, GENOTYPE_LENGTH};
 use crate::rng::Stream;
 
@@ -30,7 +30,15 @@ pub fn breed(
     rng: &mut Stream,
 ) -> Vec<Genotype> {
     let ranked = rank(fitness);
-    let wheel = Roulette::new(fitness, &ranked, ga.parents as usize, ga.selection_epsilon);
+    let baseline = SelectionBaseline::parse(&ga.selection_baseline)
+        .expect("validated config");
+    let wheel = Roulette::new(
+        fitness,
+        &ranked,
+        ga.parents as usize,
+        baseline,
+        ga.selection_epsilon,
+    );
     let mut next: Vec<Genotype> = ranked[..ga.elite as usize]
         .iter()
         .map(|&i| population[i])

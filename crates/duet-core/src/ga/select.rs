@@ -1,5 +1,6 @@
 //! Ranking and roulette-wheel selection (paper §3; baseline MODEL 7.3).
 
+use crate::config::SelectionBaseline;
 use crate::rng::Stream;
 
 /// Indices of `fitness` from best to worst; ties keep index order, so ranking is deterministic.
@@ -9,8 +10,8 @@ pub fn rank(fitness: &[f64]) -> Vec<usize> {
     order
 }
 
-/// A roulette wheel over the `parents` best: each slot weighs f_i - f_baseline + epsilon,
-/// the baseline being the best genotype left out (or the worst one if none is left out).
+/// A roulette wheel over the `parents` best: each slot weighs f_i - f_baseline + epsilon, the
+/// baseline being the best genotype left out (or the worst one if none is left out), or zero.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Roulette {
     /// Population indices of the candidates, best first.
@@ -19,12 +20,19 @@ pub struct Roulette {
 }
 
 impl Roulette {
-    pub fn new(fitness: &[f64], ranked: &[usize], parents: usize, epsilon: f64) -> Self {
+    pub fn new(
+        fitness: &[f64],
+        ranked: &[usize],
+        parents: usize,
+        baseline: SelectionBaseline,
+        epsilon: f64,
+    ) -> Self {
         let parents = parents.min(ranked.len());
         let candidates = ranked[..parents].to_vec();
-        let baseline = match ranked.get(parents) {
-            Some(&left_out) => fitness[left_out],
-            None => fitness[ranked[parents - 1]],
+        let baseline = match (baseline, ranked.get(parents)) {
+            (SelectionBaseline::Zero, _) => 0.0,
+            (SelectionBaseline::LeftOut, Some(&left_out)) => fitness[left_out],
+            (SelectionBaseline::LeftOut, None) => fitness[ranked[parents - 1]],
         };
         let mut total = 0.0;
         let cumulative = candidates
@@ -66,7 +74,7 @@ mod tests {
     fn only_the_best_can_be_drawn_and_better_more_often() {
         let fitness: Vec<f64> = (0..80).map(|i| i as f64 / 10.0).collect();
         let ranked = rank(&fitness);
-        let wheel = Roulette::new(&fitness, &ranked, 64, 1e-6);
+        let wheel = Roulette::new(&fitness, &ranked, 64, SelectionBaseline::LeftOut, 1e-6);
         let mut rng = Stream::new(StreamKey::default());
         let mut counts = vec![0u32; 80];
         for _ in 0..100_000 {
@@ -87,10 +95,36 @@ mod tests {
     }
 
     #[test]
+    fn a_zero_baseline_draws_in_proportion_to_fitness_itself() {
+        let fitness: Vec<f64> = (0..80).map(|i| i as f64 / 10.0).collect();
+        let ranked = rank(&fitness);
+        let wheel = Roulette::new(&fitness, &ranked, 64, SelectionBaseline::Zero, 1e-6);
+        let mut rng = Stream::new(StreamKey::default());
+        let mut counts = vec![0u32; 80];
+        for _ in 0..100_000 {
+            counts[wheel.draw(&mut rng)] += 1;
+        }
+        assert!(counts[..16].iter().all(|&c| c == 0));
+        // the best weighs 7.9 out of sum_{k=16..79} k/10 = 304; the 64th, 1.6, is still drawn
+        let expected = 100_000.0 * 7.9 / 304.0;
+        assert!(
+            (counts[79] as f64 - expected).abs() < 0.06 * expected,
+            "{}",
+            counts[79]
+        );
+        let worst_expected = 100_000.0 * 1.6 / 304.0;
+        assert!(
+            (counts[16] as f64 - worst_expected).abs() < 0.12 * worst_expected,
+            "{}",
+            counts[16]
+        );
+    }
+
+    #[test]
     fn equal_fitnesses_still_draw_everyone_eligible() {
         let fitness = vec![1.0; 10];
         let ranked = rank(&fitness);
-        let wheel = Roulette::new(&fitness, &ranked, 6, 1e-6);
+        let wheel = Roulette::new(&fitness, &ranked, 6, SelectionBaseline::LeftOut, 1e-6);
         let mut rng = Stream::new(StreamKey::default());
         let mut seen = [false; 10];
         for _ in 0..1000 {
