@@ -30,8 +30,7 @@ pub fn breed(
     rng: &mut Stream,
 ) -> Vec<Genotype> {
     let ranked = rank(fitness);
-    let baseline = SelectionBaseline::parse(&ga.selection_baseline)
-        .expect("validated config");
+    let baseline = SelectionBaseline::parse(&ga.selection_baseline).expect("validated config");
     let wheel = Roulette::new(
         fitness,
         &ranked,

@@ -70,16 +70,21 @@ mod tests {
         assert_eq!(rank(&[1.0, 3.0, 2.0, 3.0]), vec![1, 3, 2, 0]);
     }
 
-    #[test]
-    fn only_the_best_can_be_drawn_and_better_more_often() {
+    /// How often each of 80 genotypes scoring 0, 0.1, ..., 7.9 is drawn in 100,000 spins.
+    fn draws_from_a_ladder_of_scores(baseline: SelectionBaseline) -> Vec<u32> {
         let fitness: Vec<f64> = (0..80).map(|i| i as f64 / 10.0).collect();
-        let ranked = rank(&fitness);
-        let wheel = Roulette::new(&fitness, &ranked, 64, SelectionBaseline::LeftOut, 1e-6);
+        let wheel = Roulette::new(&fitness, &rank(&fitness), 64, baseline, 1e-6);
         let mut rng = Stream::new(StreamKey::default());
         let mut counts = vec![0u32; 80];
         for _ in 0..100_000 {
             counts[wheel.draw(&mut rng)] += 1;
         }
+        counts
+    }
+
+    #[test]
+    fn only_the_best_can_be_drawn_and_better_more_often() {
+        let counts = draws_from_a_ladder_of_scores(SelectionBaseline::LeftOut);
         assert!(
             counts[..16].iter().all(|&c| c == 0),
             "the 16 worst are never drawn"
@@ -96,14 +101,7 @@ mod tests {
 
     #[test]
     fn a_zero_baseline_draws_in_proportion_to_fitness_itself() {
-        let fitness: Vec<f64> = (0..80).map(|i| i as f64 / 10.0).collect();
-        let ranked = rank(&fitness);
-        let wheel = Roulette::new(&fitness, &ranked, 64, SelectionBaseline::Zero, 1e-6);
-        let mut rng = Stream::new(StreamKey::default());
-        let mut counts = vec![0u32; 80];
-        for _ in 0..100_000 {
-            counts[wheel.draw(&mut rng)] += 1;
-        }
+        let counts = draws_from_a_ladder_of_scores(SelectionBaseline::Zero);
         assert!(counts[..16].iter().all(|&c| c == 0));
         // the best weighs 7.9 out of sum_{k=16..79} k/10 = 304; the 64th, 1.6, is still drawn
         let expected = 100_000.0 * 7.9 / 304.0;
