@@ -87,14 +87,17 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "lights-inside-fs-speaker-16-press-credit" / "champions", 10),
                             (DATA / "lights-inside-fs-speaker-16-press-credit" / "champions-reevaluated", 10),
                             (DATA / "lights-inside-fs-speaker-16-partner-voice" / "champions", 10),
-                            (DATA / "lights-inside-fs-speaker-16-partner-voice" / "champions-reevaluated", 10)):
+                            (DATA / "lights-inside-fs-speaker-16-partner-voice" / "champions-reevaluated", 10),
+                            (DATA / "lights-inside-fs-speaker-16-plain-roulette" / "champions", 10),
+                            (DATA / "lights-inside-fs-speaker-16-plain-roulette" / "champions-reevaluated", 10)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
 
 @pytest.mark.parametrize("study", ["lights-inside-fs-speaker-16-fresh", "handover-fs-speaker-16",
                                    "lights-inside-fs-speaker-16-replaced", "lights-inside-fs-speaker-24",
-                                   "lights-inside-fs-speaker-16-press-credit", "lights-inside-fs-speaker-16-partner-voice"])
+                                   "lights-inside-fs-speaker-16-press-credit", "lights-inside-fs-speaker-16-partner-voice",
+                                   "lights-inside-fs-speaker-16-plain-roulette"])
 def test_the_reevaluated_champions_are_the_generations_their_table_chose(study):
     shipped = DATA / study
     candidates = pd.read_csv(shipped / "candidates.csv")
