@@ -213,8 +213,8 @@ if args.with_oracle:
     for info in infos:
         t = with_and_without_oracle(args.store, info.run, [None if g == "best" else int(g) for g in args.with_oracle])
         for _, row in t.iterrows():
-            own = " / ".join(f"{row[f'own {e}']:.0f}" for e in ad.ENVIRONMENTS)
-            given = " / ".join(f"{row[f'oracle {e}']:.0f}" for e in ad.ENVIRONMENTS)
+            own = percentages(row[f"own {e}"] for e in ad.ENVIRONMENTS)
+            given = percentages(row[f"oracle {e}"] for e in ad.ENVIRONMENTS)
             print(f"| {info.run} | {info.condition} | {row['generation']:.0f} | {row['F']:.3f} | {own} | {given} |",
                   flush=True)
     raise SystemExit
@@ -475,7 +475,7 @@ if args.continue_from is not None:
                     if args.save_bests:
                         np.savez(args.save_bests, **sampled)
                     summary = summarise(post_evaluate(np.asarray(s["best_genotype"]), cfg, repetitions=2))
-                    success = " / ".join(f"{summary.loc[e, 'success %']:.0f}" for e in ad.ENVIRONMENTS)
+                    success = percentages(summary.loc[e, "success %"] for e in ad.ENVIRONMENTS)
                     print(f"| {info.run} | {info.condition} | {label} | {s['generation']} | {s['best']:.3f} | {success} "
                           f"| {summary['crash %'].mean():.0f} |", flush=True)
             if target:
