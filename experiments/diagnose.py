@@ -107,6 +107,10 @@ parser.add_argument("--starts", action="store_true",
 parser.add_argument("--post-starts", nargs="+", metavar="GENERATION",
                     help="Success in the post-evaluation (24 x 10) by how a trial starts: first of its sequence, "
                          "after a failure, after a success, for each run's best of GENERATION ('best': its champion).")
+parser.add_argument("--arrival", metavar="GENERATION",
+                    help="Success of the first trials of a sequence (100 per environment) by how many cycles apart "
+                         "the two robots reach the bar, per rotation, for each run's best of GENERATION ('best': its "
+                         "champion), as evolved and with all the --set changes.")
 parser.add_argument("--classes", type=int, metavar="STEP",
                     help="Class (duet screen's: T two-way, b both rotations, 1 one rotation, . none) of the best of "
                          "every STEP-th generation from STEP on (24 x 2 each), per run, and how many of each.")
@@ -466,6 +470,24 @@ if args.post_starts:
             cells = [f"{t.loc[s, 'success %']:.1f} ({t.loc[s, 'trials']})" if s in t.index else "-" for s in POST_STARTS]
             everywhere = " / ".join(f"{t.loc['all', f'{e} %']:.1f}" for e in ad.ENVIRONMENTS)
             print(f"| {info.run} | {g} | {everywhere} | {' | '.join(cells)} |", flush=True)
+    raise SystemExit
+
+if args.arrival:
+    from acoustic_duet.diagnosis import first_trials_by_arrival, success_by_arrival_lag
+
+    print_header("run", "generation", "setting", "rotation", "arrival lag (cycles)", "trials", "success %")
+    for info, g, genes in generation_bests(args.arrival):
+        config = ad.Config.coerce(info.config)
+        for setting, changed in (("as evolved", config), (" ".join(args.overrides), config.with_overrides(args.overrides))):
+            if setting.strip():
+                trials = first_trials_by_arrival(genes, changed)
+                for (rotation, lag), row in success_by_arrival_lag(trials).iterrows():
+                    print(f"| {info.run} | {g} | {setting} | {rotation} | {lag} | {row.trials:.0f} | {100 * row.success:.1f} |")
+                late = trials.early_sc_wrong > 0.05
+                for (environment, is_late), group in trials.groupby([trials.environment, late]):
+                    print(f"| {info.run} | {g} | {setting} | {environment}, Sc wrong in > 5 % of phase 2's first 50 "
+                          f"cycles: {'yes' if is_late else 'no'} | | {len(group)} | "
+                          f"{100 * (group.outcome == 'success').mean():.1f} |")
     raise SystemExit
 
 if args.continue_from is not None:

@@ -262,3 +262,21 @@ def test_post_evaluation_by_start_splits_the_paper_post_evaluation_by_how_each_t
     assert weighted == pytest.approx(t.loc["all", "success %"])
     # g2 opens the door anticlockwise almost only after a success has left the robots at a zone
     assert t.loc["after a success", "success %"] > t.loc["first of a sequence", "success %"] + 20
+
+
+def test_first_trials_by_arrival_times_the_two_robots_reaching_the_bar():
+    from acoustic_duet.diagnosis import first_trials_by_arrival, success_by_arrival_lag
+
+    run = ad.load_run(CHAMPIONS.parent / "lights-inside-fs-speaker-16-rounds" / "champions", 4)
+    oracle = ad.Config.coerce(run.config).with_overrides(['controller.sc_source="oracle"'])
+    trials = first_trials_by_arrival(run.best_genotype(), oracle, sequences=30)
+    assert (trials.groupby("environment").size() == 30).all()
+    assert (trials.phase1_gap.dropna() >= 0).all() and (trials.arrival_lag.dropna() >= 0).all()
+    table = success_by_arrival_lag(trials)
+    assert table.trials.sum() == trials.arrival_lag.notna().sum()
+    # with the right Sc throughout, g5 of the four-rounds study loses its clockwise first trials
+    # only when one robot reaches the bar well before the other
+    assert table.loc[("clockwise", "0-5"), "success"] > table.loc[("clockwise", ">10"), "success"] + 0.3
+    assert table.xs("anticlockwise").success.min() > 0.9
+    with pytest.raises(ValueError, match="sequences = 0"):
+        first_trials_by_arrival(run.best_genotype(), oracle, sequences=0)

@@ -535,3 +535,54 @@ def post_evaluation_by_start(genotype: Any, config: Any = None, repetitions: int
             row.update({f"{e} %": 100.0 * group.ok[group.environment == e].mean() for e in ENVIRONMENTS})
             rows.append(row)
     return pd.DataFrame(rows).set_index("start")
+
+
+def _first_cycle(flags) -> int | None:
+    hits = np.flatnonzero(flags)
+    return int(hits[0]) if len(hits) else None
+
+
+def first_trials_by_arrival(genotype: Any, config: Any = None, sequences: int = 100, seed: int = 0,
+                            bar_distance: float = 7.5, early: int = 50):
+    """The first trial of ``sequences`` sequences per environment (reset controllers, robots
+    placed), one row each: its outcome, how many cycles apart the two robots completed their
+    zones (``phase1_gap``), and how many cycles apart, after the phase switch, their centres
+    first came within ``bar_distance`` cm of the closed bar's axis (``arrival_lag``; missing when
+    a robot never got there), and the share of the first ``early`` cycles of phase 2 in which the
+    robots' Sc was wrong (``early_sc_wrong``, both robots together)."""
+    import pandas as pd
+
+    from .post import trace_sequence
+
+    if isinstance(sequences, bool) or not isinstance(sequences, int) or sequences < 1:
+        raise ValueError(f"sequences = {sequences!r}: expected an integer >= 1")
+    config = Config.coerce(config)
+    rows = []
+    for environment in ENVIRONMENTS:
+        order = (environment, *(e for e in ENVIRONMENTS if e != environment))
+        for index in range(sequences):
+            frame, trials, _ = trace_sequence(genotype, config, seed=seed, order=order, index=index)
+            first = frame[frame.trial == 0]
+            done = [_first_cycle(first[f"r{k}_zone_done"].values) for k in (0, 1)]
+            phase2 = first[first.phase == 2]
+            arrived = [_first_cycle(phase2[f"r{k}_y"].abs().values < bar_distance) for k in (0, 1)]
+            right = float(environment in ANTICLOCKWISE)
+            wrong = [(phase2[f"r{k}_sc"].values[:early] != right).mean() if len(phase2) else np.nan for k in (0, 1)]
+            rows.append({"environment": environment, "outcome": trials.outcome[0], "early_sc_wrong": np.mean(wrong),
+                         "phase1_gap": abs(done[0] - done[1]) if None not in done else None,
+                         "arrival_lag": abs(arrived[0] - arrived[1]) if None not in arrived else None})
+    return pd.DataFrame(rows)
+
+
+def success_by_arrival_lag(trials, bins=(5, 10)) -> Any:
+    """Success of :func:`first_trials_by_arrival`'s trials per rotation and arrival lag, in bins
+    whose upper edges are ``bins`` (cycles) and a last one beyond them."""
+    import pandas as pd
+
+    reached = trials.dropna(subset=["arrival_lag"])
+    labels = [f"{lo + 1}-{hi}" for lo, hi in zip((-1, *bins[:-1]), bins)] + [f">{bins[-1]}"]
+    lag = pd.cut(reached.arrival_lag, [-1, *bins, np.inf], labels=labels)
+    rotation = np.where(reached.environment.isin(ANTICLOCKWISE), "anticlockwise", "clockwise")
+    ok = reached.outcome == "success"
+    return (ok.groupby([rotation, lag], observed=True).agg(trials="size", success="mean")
+            .rename_axis(["rotation", "arrival lag (cycles)"]))
