@@ -34,6 +34,30 @@ fn one_and_two_threads_give_identical_runs() {
 }
 
 #[test]
+fn runs_side_by_side_on_one_pool_give_what_each_gives_alone() {
+    // two runs stepping at once share the pool's threads (one engine each), as `duet
+    // experiment` runs them
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let mut together = [Evolution::new(&small(), 4), Evolution::new(&small(), 5)];
+    let stats: Vec<Vec<GenerationStats>> = std::thread::scope(|scope| {
+        let pool = &pool;
+        let handles: Vec<_> = together
+            .iter_mut()
+            .map(|evo| scope.spawn(move || (0..4).map(|_| pool.install(|| evo.step())).collect()))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (k, seed) in [4, 5].into_iter().enumerate() {
+        let mut alone = Evolution::new(&small(), seed);
+        assert_eq!(run_on(1, &mut alone, 4), stats[k], "seed {seed}");
+        assert_eq!(alone.population, together[k].population, "seed {seed}");
+    }
+}
+
+#[test]
 fn a_resumed_run_equals_an_uninterrupted_one() {
     let mut straight = Evolution::new(&small(), 3);
     let all = run_on(2, &mut straight, 5);

@@ -86,13 +86,24 @@ pub fn evaluate(config: &Config, jobs: &[Job], intervention: &Intervention) -> V
         jobs,
         next: &next,
     };
-    let engines = rayon::current_num_threads().min(jobs.len()).max(1);
+    // evaluations running at once (runs side by side on one pool) share the threads: with as
+    // many of them as threads each takes one engine, and its lanes one tail instead of two (a
+    // count left high by a panic would only lower later engine counts, never change a result)
+    let sharing = IN_FLIGHT.fetch_add(1, Ordering::Relaxed) + 1;
+    let engines = rayon::current_num_threads()
+        .div_ceil(sharing)
+        .min(jobs.len())
+        .max(1);
     let done: Vec<Vec<(usize, Evaluation)>> = (0..engines)
         .into_par_iter()
         .map(|_| crate::cpu::run_lanes(&batch))
         .collect();
+    IN_FLIGHT.fetch_sub(1, Ordering::Relaxed);
     in_job_order(jobs.len(), done)
 }
+
+/// How many calls of [`evaluate`] are running.
+static IN_FLIGHT: AtomicUsize = AtomicUsize::new(0);
 
 fn in_job_order(count: usize, done: Vec<Vec<(usize, Evaluation)>>) -> Vec<Evaluation> {
     let mut results: Vec<Option<Evaluation>> = vec![None; count];
