@@ -1,33 +1,41 @@
 //! Vectors of f64 lanes with the IEEE operations of scalar f64, so that a formula written once
-//! for [`Lane`] (or, with comparisons and selection, [`Masked`]) gives the same bits on one value
-//! or on two ([`F64x2`]), four ([`F64x4`]) or eight ([`F64x8`], AVX-512) at once.
+//! for [`Lanes`] gives the same bits on one value or on two ([`F64x2`]), four ([`F64x4`]) or
+//! eight ([`F64x8`], AVX-512) at once.
 
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
-/// What a formula shared by scalars and vector lanes needs.
-pub trait Lane: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
-    fn splat(x: f64) -> Self;
-}
-
-impl Lane for f64 {
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        x
-    }
-}
-
-/// Branch-free formulas: what was `if c { a } else { b }` on a scalar becomes
-/// `select(c, a, b)` lane by lane, each lane computing both sides with the scalar's operations.
-pub trait Masked: Lane + Div<Output = Self> + Neg<Output = Self> {
+/// The lanes of the evaluation engine: each lane an independent evaluation, every operation
+/// the scalar's IEEE operation lane by lane. Branch-free formulas: what was
+/// `if c { a } else { b }` on a scalar becomes `select(c, a, b)` lane by lane, each lane
+/// computing both sides with the scalar's operations. Lanes are read and written through
+/// slices of `WIDTH` values, and masks through bit sets (lane i at bit i), so that no closure
+/// runs inside a vector copy (ARCHITECTURE.md).
+pub trait Lanes:
+    Copy
+    + std::fmt::Debug
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    const WIDTH: usize;
+    /// All lanes set.
+    const FULL: u32 = (1u32 << Self::WIDTH) - 1;
     type Mask: Copy
         + std::fmt::Debug
         + BitAnd<Output = Self::Mask>
         + BitOr<Output = Self::Mask>
         + Not<Output = Self::Mask>;
+    fn splat(x: f64) -> Self;
     /// Every lane `value`.
     fn every(value: bool) -> Self::Mask;
     /// Whether any lane is set.
-    fn any(mask: Self::Mask) -> bool;
+    #[inline(always)]
+    fn any(mask: Self::Mask) -> bool {
+        Self::bits(mask) != 0
+    }
     fn lt(self, o: Self) -> Self::Mask;
     fn le(self, o: Self) -> Self::Mask;
     fn gt(self, o: Self) -> Self::Mask;
@@ -35,60 +43,6 @@ pub trait Masked: Lane + Div<Output = Self> + Neg<Output = Self> {
     fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
     fn abs(self) -> Self;
     fn sqrt(self) -> Self;
-}
-
-impl Masked for f64 {
-    type Mask = bool;
-    #[inline(always)]
-    fn every(value: bool) -> bool {
-        value
-    }
-    #[inline(always)]
-    fn any(mask: bool) -> bool {
-        mask
-    }
-    #[inline(always)]
-    fn lt(self, o: Self) -> bool {
-        self < o
-    }
-    #[inline(always)]
-    fn le(self, o: Self) -> bool {
-        self <= o
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> bool {
-        self > o
-    }
-    #[inline(always)]
-    fn ge(self, o: Self) -> bool {
-        self >= o
-    }
-    #[inline(always)]
-    fn select(mask: bool, yes: Self, no: Self) -> Self {
-        if mask {
-            yes
-        } else {
-            no
-        }
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        f64::abs(self)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        f64::sqrt(self)
-    }
-}
-
-/// The lanes of the evaluation engine: each lane an independent evaluation, every operation
-/// the scalar's IEEE operation lane by lane. Lanes are read and written through slices of
-/// `WIDTH` values, and masks through bit sets (lane i at bit i), so that no closure runs
-/// inside a vector copy (ARCHITECTURE.md).
-pub trait Lanes: Masked + std::fmt::Debug + 'static {
-    const WIDTH: usize;
-    /// All lanes set.
-    const FULL: u32 = (1u32 << Self::WIDTH) - 1;
     /// The first `WIDTH` values of `src`.
     fn load(src: &[f64]) -> Self;
     /// Writes the lanes into the first `WIDTH` places of `dst`.
@@ -154,6 +108,47 @@ pub trait LaneKernel {
 
 impl Lanes for f64 {
     const WIDTH: usize = 1;
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn every(value: bool) -> bool {
+        value
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> bool {
+        self <= o
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> bool {
+        self > o
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> bool {
+        self >= o
+    }
+    #[inline(always)]
+    fn select(mask: bool, yes: Self, no: Self) -> Self {
+        if mask {
+            yes
+        } else {
+            no
+        }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
     #[inline(always)]
     fn load(src: &[f64]) -> Self {
         src[0]
@@ -299,13 +294,6 @@ macro_rules! register_lanes {
             }
         }
 
-        impl Lane for $name {
-            #[inline(always)]
-            fn splat(x: f64) -> Self {
-                Self(unsafe { $set1_pd(x) })
-            }
-        }
-
         binary!($name, Add, add, $add_pd);
         binary!($name, Sub, sub, $sub_pd);
         binary!($name, Mul, mul, $mul_pd);
@@ -329,15 +317,12 @@ macro_rules! register_lanes {
             }
         }
 
-        impl Masked for $name {
+        impl Lanes for $name {
+            const WIDTH: usize = $width;
             type Mask = $mask;
             #[inline(always)]
             fn every(value: bool) -> $mask {
                 $mask(unsafe { $castsi_pd($set1_epi64x(-(value as i64))) })
-            }
-            #[inline(always)]
-            fn any(mask: $mask) -> bool {
-                unsafe { $movemask_pd(mask.0) != 0 }
             }
             // the ordered, quiet predicates: false when either side is NaN, as Rust's operators
             #[inline(always)]
@@ -368,10 +353,10 @@ macro_rules! register_lanes {
             fn sqrt(self) -> Self {
                 Self(unsafe { $sqrt_pd(self.0) })
             }
-        }
-
-        impl Lanes for $name {
-            const WIDTH: usize = $width;
+            #[inline(always)]
+            fn splat(x: f64) -> Self {
+                Self(unsafe { $set1_pd(x) })
+            }
             #[inline(always)]
             fn load(src: &[f64]) -> Self {
                 let src = &src[..$width];
@@ -463,7 +448,7 @@ macro_rules! binary {
 
 #[cfg(target_arch = "x86_64")]
 mod sse2 {
-    use super::{Lane, Lanes, Masked};
+    use super::Lanes;
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -489,7 +474,7 @@ mod sse2 {
 
 #[cfg(target_arch = "x86_64")]
 mod avx {
-    use super::{Lane, Lanes, Masked};
+    use super::Lanes;
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -514,7 +499,7 @@ mod avx {
 
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
-    use super::{Lane, Lanes, Masked};
+    use super::Lanes;
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -540,13 +525,6 @@ mod avx512 {
             let mut out = [0.0; 8];
             unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) };
             out
-        }
-    }
-
-    impl Lane for F64x8 {
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            Self(unsafe { _mm512_set1_pd(x) })
         }
     }
 
@@ -587,15 +565,12 @@ mod avx512 {
         }
     }
 
-    impl Masked for F64x8 {
+    impl Lanes for F64x8 {
+        const WIDTH: usize = 8;
         type Mask = Mask8;
         #[inline(always)]
         fn every(value: bool) -> Mask8 {
             Mask8(if value { 0xff } else { 0 })
-        }
-        #[inline(always)]
-        fn any(mask: Mask8) -> bool {
-            mask.0 != 0
         }
         // the ordered, quiet predicates: false when either side is NaN, as Rust's operators
         #[inline(always)]
@@ -626,10 +601,10 @@ mod avx512 {
         fn sqrt(self) -> Self {
             Self(unsafe { _mm512_sqrt_pd(self.0) })
         }
-    }
-
-    impl Lanes for F64x8 {
-        const WIDTH: usize = 8;
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            Self(unsafe { _mm512_set1_pd(x) })
+        }
         #[inline(always)]
         fn load(src: &[f64]) -> Self {
             let src = &src[..8];
@@ -713,7 +688,7 @@ mod avx512 {
 
 #[cfg(any(not(target_arch = "x86_64"), test))]
 mod portable {
-    use super::{Lane, Lanes, Masked};
+    use super::Lanes;
     use std::array::from_fn;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -730,13 +705,6 @@ mod portable {
         #[inline(always)]
         fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> PlainMask<N> {
             PlainMask(from_fn(|k| f(self.0[k], o.0[k])))
-        }
-    }
-
-    impl<const N: usize> Lane for Plain<N> {
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            Self([x; N])
         }
     }
 
@@ -774,15 +742,12 @@ mod portable {
         }
     }
 
-    impl<const N: usize> Masked for Plain<N> {
+    impl<const N: usize> Lanes for Plain<N> {
+        const WIDTH: usize = N;
         type Mask = PlainMask<N>;
         #[inline(always)]
         fn every(value: bool) -> PlainMask<N> {
             PlainMask([value; N])
-        }
-        #[inline(always)]
-        fn any(mask: PlainMask<N>) -> bool {
-            mask.0.contains(&true)
         }
         #[inline(always)]
         fn lt(self, o: Self) -> PlainMask<N> {
@@ -812,10 +777,10 @@ mod portable {
         fn sqrt(self) -> Self {
             Self(self.0.map(f64::sqrt))
         }
-    }
-
-    impl<const N: usize> Lanes for Plain<N> {
-        const WIDTH: usize = N;
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            Self([x; N])
+        }
         #[inline(always)]
         fn load(src: &[f64]) -> Self {
             Self(from_fn(|k| src[k]))
@@ -882,9 +847,9 @@ mod portable {
 
 #[cfg(test)]
 mod tests {
-    use super::{Lane, Lanes, Masked, Plain};
+    use super::{Lanes, Plain};
 
-    fn formula<T: Lane>(x: T, y: T) -> T {
+    fn formula<T: Lanes>(x: T, y: T) -> T {
         (x * y - T::splat(0.1)) * (x + y) + x * T::splat(1e-17)
     }
 
@@ -904,8 +869,8 @@ mod tests {
         }
     }
 
-    /// Every operation of [`Masked`] but `any`; NaN, infinities and signed zeros go through it.
-    fn masked_formula<T: Masked>(x: T, y: T) -> T {
+    /// Every comparison and selection of [`Lanes`] but `any`; NaN, infinities and signed zeros go through it.
+    fn masked_formula<T: Lanes>(x: T, y: T) -> T {
         let k = T::splat;
         let q = (x / y).abs().sqrt();
         let pick = (x.lt(y) & !y.ge(k(0.0))) | x.gt(k(1e300)) | (x.le(y) & T::every(false));

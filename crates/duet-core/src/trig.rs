@@ -4,7 +4,7 @@
 // the constants are written to the last digit of their source on purpose
 #![allow(clippy::excessive_precision)]
 
-use crate::lanes::{Lane, Lanes};
+use crate::lanes::Lanes;
 
 const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 /// pi/2 in two parts: the first has 33 significant bits, so n * PIO2_HI is exact for small n.
@@ -29,7 +29,7 @@ const C6: f64 = -1.13596475577881948265e-11;
 
 /// sin(x + y) for |x + y| <= pi/4, y a tiny tail of x.
 #[inline(always)]
-fn kernel_sin<T: Lane>(x: T, y: T) -> T {
+fn kernel_sin<T: Lanes>(x: T, y: T) -> T {
     let k = T::splat;
     let z = x * x;
     let w = z * z;
@@ -40,7 +40,7 @@ fn kernel_sin<T: Lane>(x: T, y: T) -> T {
 
 /// cos(x + y) for |x + y| <= pi/4, y a tiny tail of x.
 #[inline(always)]
-fn kernel_cos<T: Lane>(x: T, y: T) -> T {
+fn kernel_cos<T: Lanes>(x: T, y: T) -> T {
     let k = T::splat;
     let z = x * x;
     let w = z * z;
@@ -55,7 +55,7 @@ const ROUND: f64 = 6_755_399_441_055_744.0;
 
 /// x = n pi/2 + (hi + lo): returns (x 2/pi + ROUND, whose low bits hold n; hi; lo).
 #[inline(always)]
-fn reduce<T: Lane>(x: T) -> (T, T, T) {
+fn reduce<T: Lanes>(x: T) -> (T, T, T) {
     let k = T::splat;
     let shifted = x * k(INV_PIO2) + k(ROUND);
     let nf = shifted - k(ROUND);
