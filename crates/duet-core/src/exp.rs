@@ -3,6 +3,8 @@
 // the constants are written to the last digit of their source on purpose
 #![allow(clippy::excessive_precision)]
 
+use crate::lanes::Lanes;
+
 /// 2^(j/256) for j = 0..255, correctly rounded.
 #[rustfmt::skip]
 const TWO_POW: [u64; 256] = [
@@ -84,203 +86,63 @@ pub fn exp(x: f64) -> f64 {
         // far outside what a sigmoid can tell apart from 0 or 1 (and NaN)
         return x.exp();
     }
-    exp_lane(x)
+    exp_in_range(x)
+}
+
+/// [`exp`] of each lane: the rare lanes beyond +-700 (or NaN) are redone one by one.
+#[inline(always)]
+pub(crate) fn exp_lanes<L: Lanes>(x: L) -> L {
+    if L::bits(x.abs().le(L::splat(700.0))) != L::FULL {
+        let mut lanes = [0.0; 8];
+        x.store(&mut lanes);
+        exp_each(&mut lanes[..L::WIDTH]);
+        return L::load(&lanes);
+    }
+    exp_in_range(x)
+}
+
+/// 1 / (1 + e^-x) of each lane, as the scalar sigmoid computes it.
+#[inline(always)]
+pub(crate) fn sigmoid_lanes<L: Lanes>(x: L) -> L {
+    let one = L::splat(1.0);
+    one / (one + exp_lanes(-x))
+}
+
+/// [`exp`] of each value, kept out of line: the lanes' exponential seldom needs it.
+#[cold]
+fn exp_each(values: &mut [f64]) {
+    for v in values {
+        *v = exp(*v);
+    }
 }
 
 /// Rounds to nearest by the 1.5 * 2^52 trick: baseline x86-64 has no rounding instruction.
 const ROUND: f64 = 6_755_399_441_055_744.0;
 
-/// [`exp`] for |x| <= 700 without the range test.
+/// [`exp`] of lanes that lie in [-700, 700], without the range test.
 #[inline(always)]
-fn exp_lane(x: f64) -> f64 {
-    let shifted = x * INV_STEP + ROUND;
-    let kf = shifted - ROUND;
-    let k = shifted.to_bits().wrapping_sub(ROUND.to_bits());
-    let r = (x - kf * STEP_HI) - kf * STEP_LO;
-    let q = r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0))));
-    let t = f64::from_bits(TWO_POW[(k & 255) as usize]);
+fn exp_in_range<L: Lanes>(x: L) -> L {
+    let c = L::splat;
+    let shifted = x * c(INV_STEP) + c(ROUND);
+    let kf = shifted - c(ROUND);
+    // the bits of `shifted` less those of ROUND, by adding their two's complement
+    let k = L::add_words(
+        shifted.to_words(),
+        L::splat_words(ROUND.to_bits().wrapping_neg()),
+    );
+    let r = (x - kf * c(STEP_HI)) - kf * c(STEP_LO);
+    let q = r * (c(1.0) + r * (c(0.5) + r * (c(1.0 / 6.0) + r * c(1.0 / 24.0))));
+    // one scalar look-up per lane: cheaper than a gather
+    let mut entries = [0u64; 8];
+    L::store_words(k, &mut entries);
+    for e in entries.iter_mut().take(L::WIDTH) {
+        *e = TWO_POW[(*e & 255) as usize];
+    }
+    let t = L::from_words(L::load_words(&entries));
     let scaled = t + t * q;
     // (k >> 8) << 52 for the signed k, without a 64-bit arithmetic shift
-    f64::from_bits(
-        scaled
-            .to_bits()
-            .wrapping_add((k << 44) & 0xfff0_0000_0000_0000),
-    )
-}
-
-/// [`exp_lane`] on two lanes at once: the same IEEE operations in the same order, so the same
-/// bits; written out because the compiler leaves the table look-up's lanes scalar.
-#[cfg(target_arch = "x86_64")]
-pub(crate) mod sse2 {
-    use super::{INV_STEP, ROUND, STEP_HI, STEP_LO, TWO_POW};
-    use std::arch::x86_64::*;
-
-    /// [`super::exp`] of two lanes of any value: lanes beyond +-700 (or NaN) are redone one
-    /// by one.
-    ///
-    /// # Safety
-    /// Needs SSE2 only.
-    #[inline(always)]
-    pub unsafe fn exp_pair_checked(x: __m128d) -> __m128d {
-        let magnitude = _mm_andnot_pd(_mm_set1_pd(-0.0), x);
-        if _mm_movemask_pd(_mm_cmple_pd(magnitude, _mm_set1_pd(700.0))) == 3 {
-            return exp_lanes(x);
-        }
-        let mut lanes = [0.0; 2];
-        _mm_storeu_pd(lanes.as_mut_ptr(), x);
-        let e = lanes.map(super::exp);
-        _mm_loadu_pd(e.as_ptr())
-    }
-
-    /// [`super::exp`] of both lanes, which must lie in [-700, 700].
-    ///
-    /// # Safety
-    /// Needs SSE2 only.
-    #[inline(always)]
-    pub unsafe fn exp_lanes(x: __m128d) -> __m128d {
-        let v = |c: f64| _mm_set1_pd(c);
-        let round = v(ROUND);
-        let shifted = _mm_add_pd(_mm_mul_pd(x, v(INV_STEP)), round);
-        let kf = _mm_sub_pd(shifted, round);
-        let k = _mm_sub_epi64(_mm_castpd_si128(shifted), _mm_castpd_si128(round));
-        let r = _mm_sub_pd(
-            _mm_sub_pd(x, _mm_mul_pd(kf, v(STEP_HI))),
-            _mm_mul_pd(kf, v(STEP_LO)),
-        );
-        let q = _mm_mul_pd(r, v(1.0 / 24.0));
-        let q = _mm_mul_pd(r, _mm_add_pd(v(1.0 / 6.0), q));
-        let q = _mm_mul_pd(r, _mm_add_pd(v(0.5), q));
-        let q = _mm_mul_pd(r, _mm_add_pd(v(1.0), q));
-        let low = _mm_cvtsi128_si64(k) as usize & 255;
-        let high = _mm_cvtsi128_si64(_mm_unpackhi_epi64(k, k)) as usize & 255;
-        let t = _mm_castsi128_pd(_mm_set_epi64x(TWO_POW[high] as i64, TWO_POW[low] as i64));
-        let scaled = _mm_add_pd(t, _mm_mul_pd(t, q));
-        let exponent = _mm_and_si128(
-            _mm_slli_epi64(k, 44),
-            _mm_set1_epi64x(0xfff0_0000_0000_0000u64 as i64),
-        );
-        let bits = _mm_add_epi64(_mm_castpd_si128(scaled), exponent);
-        _mm_castsi128_pd(bits)
-    }
-}
-
-/// [`exp_lane`] on four lanes, for code compiled for AVX2 only (see [`crate::cpu`]): the same
-/// operations as [`sse2::exp_lanes`] on twice the lanes.
-#[cfg(target_arch = "x86_64")]
-pub(crate) mod avx2 {
-    use super::{INV_STEP, ROUND, STEP_HI, STEP_LO, TWO_POW};
-    use std::arch::x86_64::*;
-
-    /// [`super::exp`] of four lanes, which must lie in [-700, 700].
-    ///
-    /// # Safety
-    /// Needs AVX2, and must be inlined into code compiled for it.
-    #[inline(always)]
-    pub unsafe fn exp_quad(x: __m256d) -> __m256d {
-        let v = |c: f64| _mm256_set1_pd(c);
-        let round = v(ROUND);
-        let shifted = _mm256_add_pd(_mm256_mul_pd(x, v(INV_STEP)), round);
-        let kf = _mm256_sub_pd(shifted, round);
-        let k = _mm256_sub_epi64(_mm256_castpd_si256(shifted), _mm256_castpd_si256(round));
-        let r = _mm256_sub_pd(
-            _mm256_sub_pd(x, _mm256_mul_pd(kf, v(STEP_HI))),
-            _mm256_mul_pd(kf, v(STEP_LO)),
-        );
-        let q = _mm256_mul_pd(r, v(1.0 / 24.0));
-        let q = _mm256_mul_pd(r, _mm256_add_pd(v(1.0 / 6.0), q));
-        let q = _mm256_mul_pd(r, _mm256_add_pd(v(0.5), q));
-        let q = _mm256_mul_pd(r, _mm256_add_pd(v(1.0), q));
-        // four scalar look-ups: cheaper here than a gather
-        let (low, high) = (_mm256_castsi256_si128(k), _mm256_extracti128_si256::<1>(k));
-        let entry = |k: i64| TWO_POW[k as usize & 255] as i64;
-        let t = _mm256_castsi256_pd(_mm256_set_epi64x(
-            entry(_mm_extract_epi64::<1>(high)),
-            entry(_mm_cvtsi128_si64(high)),
-            entry(_mm_extract_epi64::<1>(low)),
-            entry(_mm_cvtsi128_si64(low)),
-        ));
-        let scaled = _mm256_add_pd(t, _mm256_mul_pd(t, q));
-        let exponent = _mm256_and_si256(
-            _mm256_slli_epi64::<44>(k),
-            _mm256_set1_epi64x(0xfff0_0000_0000_0000u64 as i64),
-        );
-        _mm256_castsi256_pd(_mm256_add_epi64(_mm256_castpd_si256(scaled), exponent))
-    }
-
-    /// [`super::exp`] of four lanes of any value: the rare lanes beyond +-700 (or NaN) are
-    /// redone one by one.
-    ///
-    /// # Safety
-    /// As [`exp_quad`].
-    #[inline(always)]
-    pub unsafe fn exp_quad_checked(x: __m256d) -> __m256d {
-        let magnitude = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
-        let in_range = _mm256_cmp_pd::<_CMP_LE_OQ>(magnitude, _mm256_set1_pd(700.0));
-        if _mm256_movemask_pd(in_range) == 0b1111 {
-            return exp_quad(x);
-        }
-        let mut lanes = [0.0; 4];
-        _mm256_storeu_pd(lanes.as_mut_ptr(), x);
-        let e = lanes.map(super::exp);
-        _mm256_loadu_pd(e.as_ptr())
-    }
-}
-
-/// [`exp_lane`] on eight lanes, for code compiled for AVX-512 only (see [`crate::cpu`]): the
-/// same operations as [`avx2::exp_quad`] on twice the lanes.
-#[cfg(target_arch = "x86_64")]
-pub(crate) mod avx512 {
-    use super::{INV_STEP, ROUND, STEP_HI, STEP_LO, TWO_POW};
-    use std::arch::x86_64::*;
-
-    /// [`super::exp`] of eight lanes, which must lie in [-700, 700].
-    ///
-    /// # Safety
-    /// Needs AVX-512 (F), and must be inlined into code compiled for it.
-    #[inline(always)]
-    pub unsafe fn exp_oct(x: __m512d) -> __m512d {
-        let v = |c: f64| _mm512_set1_pd(c);
-        let round = v(ROUND);
-        let shifted = _mm512_add_pd(_mm512_mul_pd(x, v(INV_STEP)), round);
-        let kf = _mm512_sub_pd(shifted, round);
-        let k = _mm512_sub_epi64(_mm512_castpd_si512(shifted), _mm512_castpd_si512(round));
-        let r = _mm512_sub_pd(
-            _mm512_sub_pd(x, _mm512_mul_pd(kf, v(STEP_HI))),
-            _mm512_mul_pd(kf, v(STEP_LO)),
-        );
-        let q = _mm512_mul_pd(r, v(1.0 / 24.0));
-        let q = _mm512_mul_pd(r, _mm512_add_pd(v(1.0 / 6.0), q));
-        let q = _mm512_mul_pd(r, _mm512_add_pd(v(0.5), q));
-        let q = _mm512_mul_pd(r, _mm512_add_pd(v(1.0), q));
-        // eight scalar look-ups: no slower here than a gather
-        let mut index = [0u64; 8];
-        _mm512_storeu_si512(index.as_mut_ptr().cast(), k);
-        let entries = index.map(|k| TWO_POW[k as usize & 255]);
-        let t = _mm512_castsi512_pd(_mm512_loadu_si512(entries.as_ptr().cast()));
-        let scaled = _mm512_add_pd(t, _mm512_mul_pd(t, q));
-        let exponent = _mm512_and_si512(
-            _mm512_slli_epi64::<44>(k),
-            _mm512_set1_epi64(0xfff0_0000_0000_0000u64 as i64),
-        );
-        _mm512_castsi512_pd(_mm512_add_epi64(_mm512_castpd_si512(scaled), exponent))
-    }
-
-    /// [`super::exp`] of eight lanes of any value: the rare lanes beyond +-700 (or NaN) are
-    /// redone one by one.
-    ///
-    /// # Safety
-    /// As [`exp_oct`].
-    #[inline(always)]
-    pub unsafe fn exp_oct_checked(x: __m512d) -> __m512d {
-        let magnitude = _mm512_andnot_pd(_mm512_set1_pd(-0.0), x);
-        if _mm512_cmp_pd_mask::<_CMP_LE_OQ>(magnitude, _mm512_set1_pd(700.0)) == 0xff {
-            return exp_oct(x);
-        }
-        let mut lanes = [0.0; 8];
-        _mm512_storeu_pd(lanes.as_mut_ptr(), x);
-        let e = lanes.map(super::exp);
-        _mm512_loadu_pd(e.as_ptr())
-    }
+    let exponent = L::and_words(L::shl_words::<44>(k), L::splat_words(0xfff0_0000_0000_0000));
+    L::from_words(L::add_words(scaled.to_words(), exponent))
 }
 
 #[cfg(test)]
@@ -291,14 +153,7 @@ mod tests {
     #[test]
     fn two_lanes_give_the_bits_of_one() {
         fn pair(x: [f64; 2]) -> [f64; 2] {
-            use std::arch::x86_64::*;
-            let mut out = [0.0; 2];
-            // SAFETY: SSE2 is part of every x86-64 processor
-            unsafe {
-                let e = super::sse2::exp_pair_checked(_mm_loadu_pd(x.as_ptr()));
-                _mm_storeu_pd(out.as_mut_ptr(), e);
-            }
-            out
+            super::exp_lanes(crate::lanes::F64x2::new(x)).lanes()
         }
         for i in -70_000..=70_000 {
             let x = [i as f64 * 0.01 + 0.000_123_4, -(i as f64) * 0.0037];
@@ -323,11 +178,7 @@ mod tests {
         }
         #[target_feature(enable = "avx,avx2,fma")]
         unsafe fn quad(x: [f64; 4]) -> [f64; 4] {
-            use std::arch::x86_64::*;
-            let mut out = [0.0; 4];
-            let e = super::avx2::exp_quad_checked(_mm256_loadu_pd(x.as_ptr()));
-            _mm256_storeu_pd(out.as_mut_ptr(), e);
-            out
+            super::exp_lanes(crate::lanes::F64x4::new(x)).lanes()
         }
         for i in -70_000..=70_000 {
             let x = [
@@ -355,11 +206,7 @@ mod tests {
         }
         #[target_feature(enable = "avx,avx2,fma,avx512f,avx512vl,avx512dq,avx512bw,avx512cd")]
         unsafe fn oct(x: [f64; 8]) -> [f64; 8] {
-            use std::arch::x86_64::*;
-            let mut out = [0.0; 8];
-            let e = super::avx512::exp_oct_checked(_mm512_loadu_pd(x.as_ptr()));
-            _mm512_storeu_pd(out.as_mut_ptr(), e);
-            out
+            super::exp_lanes(crate::lanes::F64x8::new(x)).lanes()
         }
         for i in -70_000..=70_000 {
             let f = i as f64;

@@ -65,14 +65,6 @@ pub trait Lanes:
     fn bits(mask: Self::Mask) -> u32;
     fn from_bits(bits: u32) -> Self::Mask;
     fn eq(self, o: Self) -> Self::Mask;
-    /// The crate's exponential ([`crate::exp::exp`]) of each lane, same bits.
-    fn exp(self) -> Self;
-    /// 1 / (1 + e^-x), lane by lane as the scalar sigmoid computes it.
-    #[inline(always)]
-    fn sigmoid(self) -> Self {
-        let one = Self::splat(1.0);
-        one / (one + (-self).exp())
-    }
     /// 64-bit words lane by lane, for the random streams.
     type Words: Copy + std::fmt::Debug;
     fn load_words(src: &[u64]) -> Self::Words;
@@ -82,9 +74,31 @@ pub trait Lanes:
     fn or_words(a: Self::Words, b: Self::Words) -> Self::Words;
     fn shl_words<const N: i32>(a: Self::Words) -> Self::Words;
     fn shr_words<const N: i32>(a: Self::Words) -> Self::Words;
+    fn and_words(a: Self::Words, b: Self::Words) -> Self::Words;
     fn select_words(mask: Self::Mask, yes: Self::Words, no: Self::Words) -> Self::Words;
-    /// The top 53 bits of each word as a number in [0, 1): `(w >> 11) as f64 * 2^-53`.
-    fn unit_interval(w: Self::Words) -> Self;
+    /// Every word `x`.
+    #[inline(always)]
+    fn splat_words(x: u64) -> Self::Words {
+        Self::load_words(&[x; 8])
+    }
+    /// The bits of each lane as a word.
+    fn to_words(self) -> Self::Words;
+    /// The lanes whose bits are the words.
+    fn from_words(w: Self::Words) -> Self;
+    /// The top 53 bits of each word as a number in [0, 1): `(w >> 11) as f64 * 2^-53`, from
+    /// the word's two halves, each made exact as a double by the 2^52 trick (the vector units
+    /// of x86-64 before AVX-512 cannot convert 64-bit integers): the high 21 bits times 2^32
+    /// plus the low 32 bits is the 53-bit integer exactly.
+    #[inline(always)]
+    fn unit_interval(w: Self::Words) -> Self {
+        let n = Self::shr_words::<11>(w);
+        let magic = Self::splat_words(0x4330_0000_0000_0000);
+        let two_52 = Self::splat(4_503_599_627_370_496.0);
+        let hi = Self::from_words(Self::or_words(Self::shr_words::<32>(n), magic)) - two_52;
+        let low = Self::and_words(n, Self::splat_words(0xffff_ffff));
+        let lo = Self::from_words(Self::or_words(low, magic)) - two_52;
+        (hi * Self::splat(4_294_967_296.0) + lo) * Self::splat(1.0 / (1u64 << 53) as f64)
+    }
     /// `if mask { yes } else { no }` for masks given as bit sets.
     #[inline(always)]
     fn pick(bits: u32, yes: Self, no: Self) -> Self {
@@ -173,10 +187,6 @@ impl Lanes for f64 {
     fn eq(self, o: Self) -> bool {
         self == o
     }
-    #[inline(always)]
-    fn exp(self) -> Self {
-        crate::exp::exp(self)
-    }
     type Words = u64;
     #[inline(always)]
     fn load_words(src: &[u64]) -> u64 {
@@ -215,32 +225,21 @@ impl Lanes for f64 {
         }
     }
     #[inline(always)]
+    fn and_words(a: u64, b: u64) -> u64 {
+        a & b
+    }
+    #[inline(always)]
+    fn to_words(self) -> u64 {
+        self.to_bits()
+    }
+    #[inline(always)]
+    fn from_words(w: u64) -> f64 {
+        f64::from_bits(w)
+    }
+    #[inline(always)]
     fn unit_interval(w: u64) -> f64 {
         (w >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
-}
-
-/// `(w >> 11) as f64 * 2^-53` from a word's two halves, each made exact as a double by the
-/// 2^52 trick (the vector units of x86-64 before AVX-512 cannot convert 64-bit integers):
-/// the high 21 bits times 2^32 plus the low 32 bits is the 53-bit integer exactly.
-#[cfg(target_arch = "x86_64")]
-macro_rules! unit_interval_from_halves {
-    ($w:expr, $srli:ident, $and:ident, $or:ident, $set1:ident, $cast:ident, $sub:ident, $mul:ident, $add:ident, $set1pd:ident) => {{
-        let n = $srli::<11>($w);
-        let magic = $set1(0x4330_0000_0000_0000);
-        let hi = $sub(
-            $cast($or($srli::<32>(n), magic)),
-            $set1pd(4_503_599_627_370_496.0),
-        );
-        let lo = $sub(
-            $cast($or($and(n, $set1(0xffff_ffff)), magic)),
-            $set1pd(4_503_599_627_370_496.0),
-        );
-        $mul(
-            $add($mul(hi, $set1pd(4_294_967_296.0)), lo),
-            $set1pd(1.0 / (1u64 << 53) as f64),
-        )
-    }};
 }
 
 #[cfg(not(target_arch = "x86_64"))]
@@ -269,7 +268,7 @@ macro_rules! register_lanes {
         $add_epi64:ident, $xor_si:ident, $or_si:ident, $and_si:ident, $slli_epi64:ident,
         $srli_epi64:ident;
         lt = $lt:path, le = $le:path, gt = $gt:path, ge = $ge:path, eq = $eq:path,
-        blend = $blend:path, exp = $exp:path, from_lanes = |$lane:ident| $from_lanes:expr
+        blend = $blend:path, from_lanes = |$lane:ident| $from_lanes:expr
     ) => {
         #[doc = concat!($width, " f64 in one register.")]
         #[derive(Clone, Copy, Debug)]
@@ -380,10 +379,6 @@ macro_rules! register_lanes {
             fn eq(self, o: Self) -> $mask {
                 $mask(unsafe { $eq(self.0, o.0) })
             }
-            #[inline(always)]
-            fn exp(self) -> Self {
-                Self(unsafe { $exp(self.0) })
-            }
             type Words = $si;
             #[inline(always)]
             fn load_words(src: &[u64]) -> $si {
@@ -420,13 +415,16 @@ macro_rules! register_lanes {
                 unsafe { $castpd_si($blend($castsi_pd(no), $castsi_pd(yes), mask.0)) }
             }
             #[inline(always)]
-            fn unit_interval(w: $si) -> Self {
-                Self(unsafe {
-                    unit_interval_from_halves!(
-                        w, $srli_epi64, $and_si, $or_si, $set1_epi64x, $castsi_pd, $sub_pd, $mul_pd,
-                        $add_pd, $set1_pd
-                    )
-                })
+            fn and_words(a: $si, b: $si) -> $si {
+                unsafe { $and_si(a, b) }
+            }
+            #[inline(always)]
+            fn to_words(self) -> $si {
+                unsafe { $castpd_si(self.0) }
+            }
+            #[inline(always)]
+            fn from_words(w: $si) -> Self {
+                Self(unsafe { $castsi_pd(w) })
             }
         }
     };
@@ -467,7 +465,7 @@ mod sse2 {
         _mm_set1_epi64x, _mm_castsi128_pd, _mm_castpd_si128, _mm_loadu_si128, _mm_storeu_si128,
         _mm_add_epi64, _mm_xor_si128, _mm_or_si128, _mm_and_si128, _mm_slli_epi64, _mm_srli_epi64;
         lt = _mm_cmplt_pd, le = _mm_cmple_pd, gt = _mm_cmpgt_pd, ge = _mm_cmpge_pd, eq = _mm_cmpeq_pd,
-        blend = blend, exp = crate::exp::sse2::exp_pair_checked,
+        blend = blend,
         from_lanes = |lane| _mm_set_epi64x(lane(1), lane(0))
     );
 }
@@ -492,7 +490,6 @@ mod avx {
         lt = _mm256_cmp_pd::<_CMP_LT_OQ>, le = _mm256_cmp_pd::<_CMP_LE_OQ>,
         gt = _mm256_cmp_pd::<_CMP_GT_OQ>, ge = _mm256_cmp_pd::<_CMP_GE_OQ>,
         eq = _mm256_cmp_pd::<_CMP_EQ_OQ>, blend = _mm256_blendv_pd,
-        exp = crate::exp::avx2::exp_quad_checked,
         from_lanes = |lane| _mm256_set_epi64x(lane(3), lane(2), lane(1), lane(0))
     );
 }
@@ -627,10 +624,6 @@ mod avx512 {
         fn eq(self, o: Self) -> Mask8 {
             Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, o.0) })
         }
-        #[inline(always)]
-        fn exp(self) -> Self {
-            Self(unsafe { crate::exp::avx512::exp_oct_checked(self.0) })
-        }
         type Words = __m512i;
         #[inline(always)]
         fn load_words(src: &[u64]) -> __m512i {
@@ -667,21 +660,16 @@ mod avx512 {
             unsafe { _mm512_mask_blend_epi64(mask.0, no, yes) }
         }
         #[inline(always)]
-        fn unit_interval(w: __m512i) -> Self {
-            Self(unsafe {
-                unit_interval_from_halves!(
-                    w,
-                    _mm512_srli_epi64,
-                    _mm512_and_si512,
-                    _mm512_or_si512,
-                    _mm512_set1_epi64,
-                    _mm512_castsi512_pd,
-                    _mm512_sub_pd,
-                    _mm512_mul_pd,
-                    _mm512_add_pd,
-                    _mm512_set1_pd
-                )
-            })
+        fn and_words(a: __m512i, b: __m512i) -> __m512i {
+            unsafe { _mm512_and_si512(a, b) }
+        }
+        #[inline(always)]
+        fn to_words(self) -> __m512i {
+            unsafe { _mm512_castpd_si512(self.0) }
+        }
+        #[inline(always)]
+        fn from_words(w: __m512i) -> Self {
+            Self(unsafe { _mm512_castsi512_pd(w) })
         }
     }
 }
@@ -801,10 +789,6 @@ mod portable {
         fn eq(self, o: Self) -> PlainMask<N> {
             self.test(o, |a, b| a == b)
         }
-        #[inline(always)]
-        fn exp(self) -> Self {
-            Self(self.0.map(crate::exp::exp))
-        }
         type Words = [u64; N];
         #[inline(always)]
         fn load_words(src: &[u64]) -> [u64; N] {
@@ -839,8 +823,16 @@ mod portable {
             from_fn(|k| f64::select_words(mask.0[k], yes[k], no[k]))
         }
         #[inline(always)]
-        fn unit_interval(w: [u64; N]) -> Self {
-            Self(w.map(f64::unit_interval))
+        fn and_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
+            from_fn(|k| a[k] & b[k])
+        }
+        #[inline(always)]
+        fn to_words(self) -> [u64; N] {
+            self.0.map(f64::to_bits)
+        }
+        #[inline(always)]
+        fn from_words(w: [u64; N]) -> Self {
+            Self(w.map(f64::from_bits))
         }
     }
 }

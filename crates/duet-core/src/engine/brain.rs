@@ -4,6 +4,7 @@
 use crate::controller::ctrnn::NEURONS;
 use crate::controller::reactive::INPUTS;
 use crate::controller::Decoded;
+use crate::exp::sigmoid_lanes;
 use crate::lanes::Lanes;
 
 /// MC's parameters and both robots' potentials and firing.
@@ -83,7 +84,7 @@ impl<L: Lanes> Mc<L> {
     fn firing_of(&self, y: &[L; NEURONS]) -> [L; NEURONS] {
         let mut f = *y;
         for j in 0..NEURONS {
-            f[j] = (y[j] + self.bias[j]).sigmoid();
+            f[j] = sigmoid_lanes(y[j] + self.bias[j]);
         }
         f
     }
@@ -174,21 +175,17 @@ impl<L: Lanes> Mm<L> {
         let mut y = self.base;
         for (k, &input) in sensed[..INPUTS - 1].iter().enumerate() {
             if L::any(!input.eq(zero)) {
-                let change = (self.gain[k] * input + self.bias[k]).sigmoid() - self.at_zero[k];
+                let change = sigmoid_lanes(self.gain[k] * input + self.bias[k]) - self.at_zero[k];
                 for m in 0..2 {
                     y[m] = y[m] + self.weights[k][m] * change;
                 }
             }
         }
-        let (twice, one, max) = (
-            L::splat(2.0 * max_speed),
-            L::splat(1.0),
-            L::splat(max_speed),
-        );
+        let (twice, max) = (L::splat(2.0 * max_speed), L::splat(max_speed));
         let mut wheels = y;
         for m in 0..2 {
             let y = L::select(sc, y[m] + self.sc_change[m], y[m]);
-            wheels[m] = twice * (one / (one + (-y).exp())) - max;
+            wheels[m] = twice * sigmoid_lanes(y) - max;
         }
         wheels
     }
