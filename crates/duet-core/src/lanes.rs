@@ -256,27 +256,28 @@ pub use avx512::F64x8;
 pub use portable::Plain;
 
 /// One x86 register of f64 lanes and its mask, made from that register's intrinsics: the
-/// SSE2 and the AVX lane types are this one definition with their own instructions.
+/// SSE2, AVX and AVX-512 lane types are this one definition with their own instructions.
 #[cfg(target_arch = "x86_64")]
 macro_rules! register_lanes {
     (
-        $name:ident, $mask:ident, $width:literal, $pd:ty, $si:ty;
+        $name:ident, $mask:ident, $width:literal, $pd:ty, $si:ty, $m:ty;
         $set1_pd:ident, $loadu_pd:ident, $storeu_pd:ident, $add_pd:ident, $sub_pd:ident,
-        $mul_pd:ident, $div_pd:ident, $and_pd:ident, $or_pd:ident, $xor_pd:ident,
-        $andnot_pd:ident, $sqrt_pd:ident, $movemask_pd:ident, $set1_epi64x:ident,
+        $mul_pd:ident, $div_pd:ident, $xor_pd:ident, $andnot_pd:ident, $sqrt_pd:ident,
         $castsi_pd:ident, $castpd_si:ident, $loadu_si:ident, $storeu_si:ident,
         $add_epi64:ident, $xor_si:ident, $or_si:ident, $and_si:ident, $slli_epi64:ident,
         $srli_epi64:ident;
         lt = $lt:path, le = $le:path, gt = $gt:path, ge = $ge:path, eq = $eq:path,
-        blend = $blend:path, from_lanes = |$lane:ident| $from_lanes:expr
+        blend = $blend:path, and = $and:ident, or = $or:ident, xor = $xor:ident,
+        all = $all:expr, every = |$v:ident| $every:expr, bits = $bits:path,
+        from_bits = |$b:ident| $from_bits:expr
     ) => {
         #[doc = concat!($width, " f64 in one register.")]
         #[derive(Clone, Copy, Debug)]
         pub struct $name($pd);
 
-        #[doc = concat!($width, " lanes of all-ones or all-zeros bits, as the comparisons leave them.")]
+        #[doc = concat!($width, " lanes' mask as the comparisons leave it: all-ones or all-zeros lanes of a register, or a mask register's bits.")]
         #[derive(Clone, Copy, Debug)]
-        pub struct $mask($pd);
+        pub struct $mask($m);
 
         #[cfg(test)]
         impl $name {
@@ -297,8 +298,8 @@ macro_rules! register_lanes {
         binary!($name, Sub, sub, $sub_pd);
         binary!($name, Mul, mul, $mul_pd);
         binary!($name, Div, div, $div_pd);
-        binary!($mask, BitAnd, bitand, $and_pd);
-        binary!($mask, BitOr, bitor, $or_pd);
+        binary!($mask, BitAnd, bitand, $and);
+        binary!($mask, BitOr, bitor, $or);
 
         impl Neg for $name {
             type Output = Self;
@@ -312,7 +313,7 @@ macro_rules! register_lanes {
             type Output = Self;
             #[inline(always)]
             fn not(self) -> Self {
-                Self(unsafe { $xor_pd(self.0, $castsi_pd($set1_epi64x(-1))) })
+                Self(unsafe { $xor(self.0, $all) })
             }
         }
 
@@ -320,8 +321,8 @@ macro_rules! register_lanes {
             const WIDTH: usize = $width;
             type Mask = $mask;
             #[inline(always)]
-            fn every(value: bool) -> $mask {
-                $mask(unsafe { $castsi_pd($set1_epi64x(-(value as i64))) })
+            fn every($v: bool) -> $mask {
+                $mask(unsafe { $every })
             }
             // the ordered, quiet predicates: false when either side is NaN, as Rust's operators
             #[inline(always)]
@@ -368,12 +369,11 @@ macro_rules! register_lanes {
             }
             #[inline(always)]
             fn bits(mask: $mask) -> u32 {
-                unsafe { $movemask_pd(mask.0) as u32 }
+                unsafe { $bits(mask.0) as u32 }
             }
             #[inline(always)]
-            fn from_bits(bits: u32) -> $mask {
-                let $lane = |k: u32| -(((bits >> k) & 1) as i64);
-                $mask(unsafe { $castsi_pd($from_lanes) })
+            fn from_bits($b: u32) -> $mask {
+                $mask(unsafe { $from_bits })
             }
             #[inline(always)]
             fn eq(self, o: Self) -> $mask {
@@ -444,9 +444,16 @@ macro_rules! binary {
     };
 }
 
+/// Lane `k` of the mask of the bit set `bits`: a word of all-ones or all-zeros bits.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn lane_word(bits: u32, k: u32) -> i64 {
+    -(((bits >> k) & 1) as i64)
+}
+
 #[cfg(target_arch = "x86_64")]
 mod sse2 {
-    use super::Lanes;
+    use super::{lane_word, Lanes};
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -459,20 +466,22 @@ mod sse2 {
     }
 
     register_lanes!(
-        F64x2, Mask2, 2, __m128d, __m128i;
+        F64x2, Mask2, 2, __m128d, __m128i, __m128d;
         _mm_set1_pd, _mm_loadu_pd, _mm_storeu_pd, _mm_add_pd, _mm_sub_pd, _mm_mul_pd, _mm_div_pd,
-        _mm_and_pd, _mm_or_pd, _mm_xor_pd, _mm_andnot_pd, _mm_sqrt_pd, _mm_movemask_pd,
-        _mm_set1_epi64x, _mm_castsi128_pd, _mm_castpd_si128, _mm_loadu_si128, _mm_storeu_si128,
-        _mm_add_epi64, _mm_xor_si128, _mm_or_si128, _mm_and_si128, _mm_slli_epi64, _mm_srli_epi64;
+        _mm_xor_pd, _mm_andnot_pd, _mm_sqrt_pd, _mm_castsi128_pd, _mm_castpd_si128,
+        _mm_loadu_si128, _mm_storeu_si128, _mm_add_epi64, _mm_xor_si128, _mm_or_si128,
+        _mm_and_si128, _mm_slli_epi64, _mm_srli_epi64;
         lt = _mm_cmplt_pd, le = _mm_cmple_pd, gt = _mm_cmpgt_pd, ge = _mm_cmpge_pd, eq = _mm_cmpeq_pd,
-        blend = blend,
-        from_lanes = |lane| _mm_set_epi64x(lane(1), lane(0))
+        blend = blend, and = _mm_and_pd, or = _mm_or_pd, xor = _mm_xor_pd,
+        all = _mm_castsi128_pd(_mm_set1_epi64x(-1)),
+        every = |v| _mm_castsi128_pd(_mm_set1_epi64x(-(v as i64))), bits = _mm_movemask_pd,
+        from_bits = |b| _mm_castsi128_pd(_mm_set_epi64x(lane_word(b, 1), lane_word(b, 0)))
     );
 }
 
 #[cfg(target_arch = "x86_64")]
 mod avx {
-    use super::Lanes;
+    use super::{lane_word, Lanes};
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -481,16 +490,21 @@ mod avx {
     // that ask first. Everything here is inlined into that code, which is compiled for AVX.
 
     register_lanes!(
-        F64x4, Mask4, 4, __m256d, __m256i;
+        F64x4, Mask4, 4, __m256d, __m256i, __m256d;
         _mm256_set1_pd, _mm256_loadu_pd, _mm256_storeu_pd, _mm256_add_pd, _mm256_sub_pd,
-        _mm256_mul_pd, _mm256_div_pd, _mm256_and_pd, _mm256_or_pd, _mm256_xor_pd, _mm256_andnot_pd,
-        _mm256_sqrt_pd, _mm256_movemask_pd, _mm256_set1_epi64x, _mm256_castsi256_pd,
-        _mm256_castpd_si256, _mm256_loadu_si256, _mm256_storeu_si256, _mm256_add_epi64,
-        _mm256_xor_si256, _mm256_or_si256, _mm256_and_si256, _mm256_slli_epi64, _mm256_srli_epi64;
+        _mm256_mul_pd, _mm256_div_pd, _mm256_xor_pd, _mm256_andnot_pd, _mm256_sqrt_pd,
+        _mm256_castsi256_pd, _mm256_castpd_si256, _mm256_loadu_si256, _mm256_storeu_si256,
+        _mm256_add_epi64, _mm256_xor_si256, _mm256_or_si256, _mm256_and_si256, _mm256_slli_epi64,
+        _mm256_srli_epi64;
         lt = _mm256_cmp_pd::<_CMP_LT_OQ>, le = _mm256_cmp_pd::<_CMP_LE_OQ>,
         gt = _mm256_cmp_pd::<_CMP_GT_OQ>, ge = _mm256_cmp_pd::<_CMP_GE_OQ>,
-        eq = _mm256_cmp_pd::<_CMP_EQ_OQ>, blend = _mm256_blendv_pd,
-        from_lanes = |lane| _mm256_set_epi64x(lane(3), lane(2), lane(1), lane(0))
+        eq = _mm256_cmp_pd::<_CMP_EQ_OQ>, blend = _mm256_blendv_pd, and = _mm256_and_pd,
+        or = _mm256_or_pd, xor = _mm256_xor_pd, all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)),
+        every = |v| _mm256_castsi256_pd(_mm256_set1_epi64x(-(v as i64))), bits = _mm256_movemask_pd,
+        from_bits = |b| {
+            let lane = |k| lane_word(b, k);
+            _mm256_castsi256_pd(_mm256_set_epi64x(lane(3), lane(2), lane(1), lane(0)))
+        }
     );
 }
 
@@ -504,174 +518,37 @@ mod avx512 {
     // `crate::cpu::avx512_available` said yes: the AVX-512 copy of the evaluation loop, and
     // tests that ask first. Everything here is inlined into that code, which is compiled for it.
 
-    /// Eight f64 in one AVX-512 register.
-    #[derive(Clone, Copy, Debug)]
-    pub struct F64x8(__m512d);
-
-    /// Eight lanes as the bits of a mask register, lane i at bit i.
-    #[derive(Clone, Copy, Debug)]
-    pub struct Mask8(__mmask8);
-
-    #[cfg(test)]
-    impl F64x8 {
-        pub fn new(lanes: [f64; 8]) -> Self {
-            Self(unsafe { _mm512_loadu_pd(lanes.as_ptr()) })
-        }
-
-        pub fn lanes(self) -> [f64; 8] {
-            let mut out = [0.0; 8];
-            unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) };
-            out
-        }
+    /// `if mask { yes } else { no }` lane by lane, in the argument order of AVX's `blendv`.
+    #[inline(always)]
+    unsafe fn blend(no: __m512d, yes: __m512d, mask: __mmask8) -> __m512d {
+        _mm512_mask_blend_pd(mask, no, yes)
     }
 
-    binary!(F64x8, Add, add, _mm512_add_pd);
-    binary!(F64x8, Sub, sub, _mm512_sub_pd);
-    binary!(F64x8, Mul, mul, _mm512_mul_pd);
-    binary!(F64x8, Div, div, _mm512_div_pd);
-
-    impl BitAnd for Mask8 {
-        type Output = Self;
-        #[inline(always)]
-        fn bitand(self, o: Self) -> Self {
-            Self(self.0 & o.0)
-        }
+    /// Shifts by a count in a register: the immediate forms take their count as a u32.
+    #[inline(always)]
+    unsafe fn sll<const N: i32>(a: __m512i) -> __m512i {
+        _mm512_sll_epi64(a, _mm_cvtsi32_si128(N))
     }
 
-    impl BitOr for Mask8 {
-        type Output = Self;
-        #[inline(always)]
-        fn bitor(self, o: Self) -> Self {
-            Self(self.0 | o.0)
-        }
+    #[inline(always)]
+    unsafe fn srl<const N: i32>(a: __m512i) -> __m512i {
+        _mm512_srl_epi64(a, _mm_cvtsi32_si128(N))
     }
 
-    impl Not for Mask8 {
-        type Output = Self;
-        #[inline(always)]
-        fn not(self) -> Self {
-            Self(!self.0)
-        }
-    }
-
-    impl Neg for F64x8 {
-        type Output = Self;
-        #[inline(always)]
-        fn neg(self) -> Self {
-            Self(unsafe { _mm512_xor_pd(self.0, _mm512_set1_pd(-0.0)) })
-        }
-    }
-
-    impl Lanes for F64x8 {
-        const WIDTH: usize = 8;
-        type Mask = Mask8;
-        #[inline(always)]
-        fn every(value: bool) -> Mask8 {
-            Mask8(if value { 0xff } else { 0 })
-        }
-        // the ordered, quiet predicates: false when either side is NaN, as Rust's operators
-        #[inline(always)]
-        fn lt(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn le(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn gt(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn ge(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn select(mask: Mask8, yes: Self, no: Self) -> Self {
-            Self(unsafe { _mm512_mask_blend_pd(mask.0, no.0, yes.0) })
-        }
-        #[inline(always)]
-        fn abs(self) -> Self {
-            Self(unsafe { _mm512_andnot_pd(_mm512_set1_pd(-0.0), self.0) })
-        }
-        #[inline(always)]
-        fn sqrt(self) -> Self {
-            Self(unsafe { _mm512_sqrt_pd(self.0) })
-        }
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            Self(unsafe { _mm512_set1_pd(x) })
-        }
-        #[inline(always)]
-        fn load(src: &[f64]) -> Self {
-            let src = &src[..8];
-            Self(unsafe { _mm512_loadu_pd(src.as_ptr()) })
-        }
-        #[inline(always)]
-        fn store(self, dst: &mut [f64]) {
-            let dst = &mut dst[..8];
-            unsafe { _mm512_storeu_pd(dst.as_mut_ptr(), self.0) }
-        }
-        #[inline(always)]
-        fn bits(mask: Mask8) -> u32 {
-            mask.0 as u32
-        }
-        #[inline(always)]
-        fn from_bits(bits: u32) -> Mask8 {
-            Mask8(bits as u8)
-        }
-        #[inline(always)]
-        fn eq(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, o.0) })
-        }
-        type Words = __m512i;
-        #[inline(always)]
-        fn load_words(src: &[u64]) -> __m512i {
-            let src = &src[..8];
-            unsafe { _mm512_loadu_si512(src.as_ptr().cast()) }
-        }
-        #[inline(always)]
-        fn store_words(w: __m512i, dst: &mut [u64]) {
-            let dst = &mut dst[..8];
-            unsafe { _mm512_storeu_si512(dst.as_mut_ptr().cast(), w) }
-        }
-        #[inline(always)]
-        fn add_words(a: __m512i, b: __m512i) -> __m512i {
-            unsafe { _mm512_add_epi64(a, b) }
-        }
-        #[inline(always)]
-        fn xor_words(a: __m512i, b: __m512i) -> __m512i {
-            unsafe { _mm512_xor_si512(a, b) }
-        }
-        #[inline(always)]
-        fn or_words(a: __m512i, b: __m512i) -> __m512i {
-            unsafe { _mm512_or_si512(a, b) }
-        }
-        #[inline(always)]
-        fn shl_words<const N: i32>(a: __m512i) -> __m512i {
-            unsafe { _mm512_sll_epi64(a, _mm_cvtsi32_si128(N)) }
-        }
-        #[inline(always)]
-        fn shr_words<const N: i32>(a: __m512i) -> __m512i {
-            unsafe { _mm512_srl_epi64(a, _mm_cvtsi32_si128(N)) }
-        }
-        #[inline(always)]
-        fn select_words(mask: Mask8, yes: __m512i, no: __m512i) -> __m512i {
-            unsafe { _mm512_mask_blend_epi64(mask.0, no, yes) }
-        }
-        #[inline(always)]
-        fn and_words(a: __m512i, b: __m512i) -> __m512i {
-            unsafe { _mm512_and_si512(a, b) }
-        }
-        #[inline(always)]
-        fn to_words(self) -> __m512i {
-            unsafe { _mm512_castpd_si512(self.0) }
-        }
-        #[inline(always)]
-        fn from_words(w: __m512i) -> Self {
-            Self(unsafe { _mm512_castsi512_pd(w) })
-        }
-    }
+    // the masks are the bits of a mask register, lane i at bit i
+    register_lanes!(
+        F64x8, Mask8, 8, __m512d, __m512i, __mmask8;
+        _mm512_set1_pd, _mm512_loadu_pd, _mm512_storeu_pd, _mm512_add_pd, _mm512_sub_pd,
+        _mm512_mul_pd, _mm512_div_pd, _mm512_xor_pd, _mm512_andnot_pd, _mm512_sqrt_pd,
+        _mm512_castsi512_pd, _mm512_castpd_si512, _mm512_loadu_si512, _mm512_storeu_si512,
+        _mm512_add_epi64, _mm512_xor_si512, _mm512_or_si512, _mm512_and_si512, sll, srl;
+        lt = _mm512_cmp_pd_mask::<_CMP_LT_OQ>, le = _mm512_cmp_pd_mask::<_CMP_LE_OQ>,
+        gt = _mm512_cmp_pd_mask::<_CMP_GT_OQ>, ge = _mm512_cmp_pd_mask::<_CMP_GE_OQ>,
+        eq = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>, blend = blend, and = _kand_mask8,
+        or = _kor_mask8, xor = _kxor_mask8, all = 0xff,
+        every = |v| _cvtu32_mask8(if v { 0xff } else { 0 }), bits = _cvtmask8_u32,
+        from_bits = |b| _cvtu32_mask8(b)
+    );
 }
 
 #[cfg(any(not(target_arch = "x86_64"), test))]
