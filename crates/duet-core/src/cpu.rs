@@ -34,6 +34,15 @@ impl VectorPath {
         }
     }
 
+    /// Its lanes: two (SSE2), four (AVX2) or eight (AVX-512).
+    pub fn width(self) -> usize {
+        match self {
+            VectorPath::Baseline => 2,
+            VectorPath::Avx2 => 4,
+            VectorPath::Avx512 => 8,
+        }
+    }
+
     /// Whether this processor has every feature the copy is compiled for (see [`run_lanes`]).
     pub fn available(self) -> bool {
         match self {
@@ -114,9 +123,19 @@ pub(crate) fn avx512_available() -> bool {
 /// `kernel` run at the widest lanes this process uses ([`vector_path`]): eight lanes with
 /// AVX-512, four with AVX2, two (SSE2) in the portable copy; each compiled for its features.
 pub(crate) fn run_lanes<K: LaneKernel>(kernel: &K) -> K::Output {
+    run_copy(kernel, vector_path())
+}
+
+/// `kernel` on the copy `path`, which this processor must have, whatever `DUET_SIMD` allows.
+pub(crate) fn run_copy<K: LaneKernel>(kernel: &K, path: VectorPath) -> K::Output {
+    assert!(
+        path.available(),
+        "{} lanes: not on this processor",
+        path.width()
+    );
     #[cfg(target_arch = "x86_64")]
-    match vector_path() {
-        // SAFETY (both): the processor has what the copy is compiled for
+    match path {
+        // SAFETY (both): checked above
         VectorPath::Avx512 => return unsafe { lanes_avx512(kernel) },
         VectorPath::Avx2 => return unsafe { lanes_avx2(kernel) },
         VectorPath::Baseline => {}
@@ -128,31 +147,6 @@ pub(crate) fn run_lanes<K: LaneKernel>(kernel: &K) -> K::Output {
 #[target_feature(enable = "avx,avx2,fma")]
 unsafe fn lanes_avx2<K: LaneKernel>(kernel: &K) -> K::Output {
     kernel.run::<crate::lanes::F64x4>()
-}
-
-/// Whether this processor has the copy for `width` lanes (2 everywhere, 4 with AVX2, 8 with
-/// AVX-512), whatever `DUET_SIMD` allows.
-pub(crate) fn has_lanes(width: usize) -> bool {
-    match width {
-        2 => true,
-        4 => avx2_available(),
-        8 => avx512_available(),
-        _ => false,
-    }
-}
-
-/// `kernel` at `width` lanes, which [`has_lanes`] must allow, each copy compiled for its
-/// features.
-pub(crate) fn run_lanes_at<K: LaneKernel>(kernel: &K, width: usize) -> K::Output {
-    assert!(has_lanes(width), "{width} lanes: not on this processor");
-    #[cfg(target_arch = "x86_64")]
-    match width {
-        // SAFETY (both): checked above
-        8 => return unsafe { lanes_avx512(kernel) },
-        4 => return unsafe { lanes_avx2(kernel) },
-        _ => {}
-    }
-    kernel.run::<crate::lanes::F64x2>()
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -17,6 +17,7 @@ use rayon::prelude::*;
 
 use crate::config::{Config, ScSource};
 use crate::controller::{decode, Decoded, Genotype};
+use crate::cpu::VectorPath;
 use crate::lanes::{both, LaneKernel, Lanes};
 use crate::rng::{LaneStreams, Stream, StreamKey};
 use crate::sim::sensors::{FS, IR1, READINGS, SI};
@@ -183,9 +184,9 @@ pub fn evaluate_population(
 /// The lane widths this processor can run, narrowest first: 1 and 2 everywhere, 4 with AVX2,
 /// 8 with AVX-512.
 pub fn widths() -> Vec<usize> {
-    [1, 2, 4, 8]
-        .into_iter()
-        .filter(|&w| w == 1 || crate::cpu::has_lanes(w))
+    let copies = VectorPath::ALL.into_iter().filter(|p| p.available());
+    std::iter::once(1)
+        .chain(copies.map(VectorPath::width))
         .collect()
 }
 
@@ -202,9 +203,9 @@ pub fn evaluate_at(width: usize, config: &Config, jobs: &[Job]) -> Vec<Evaluatio
         jobs,
         next: &next,
     };
-    let done = match width {
-        1 => batch.run::<f64>(),
-        _ => crate::cpu::run_lanes_at(&batch, width),
+    let done = match VectorPath::ALL.into_iter().find(|p| p.width() == width) {
+        Some(copy) => crate::cpu::run_copy(&batch, copy),
+        None => batch.run::<f64>(),
     };
     in_job_order(jobs.len(), vec![done])
 }
