@@ -64,13 +64,6 @@ impl Plan {
         }
     }
 
-    pub fn trials(&self) -> usize {
-        match self {
-            Plan::Order(order) => order.len(),
-            Plan::Random(trials) => *trials as usize,
-        }
-    }
-
     /// The environments of the episode keyed `key`.
     pub fn environments(&self, key: StreamKey) -> Vec<Environment> {
         match self {
@@ -411,10 +404,6 @@ impl Batch {
 
     pub fn config(&self) -> &Config {
         &self.config
-    }
-
-    pub fn autoreset(&self) -> Autoreset {
-        self.autoreset
     }
 
     /// What the last reset or step reported, world by world.

@@ -513,7 +513,7 @@ mod tests {
             body.x[0] = x;
             body.y[0] = y;
             let mut rules = Rules::<f64>::new();
-            rules.begin(0, [start, start.other()]);
+            rules.begin(0, [start; 2]);
             Scores::goal(&p, &body, &rules, 0)
         };
         let close = |a: f64, b: f64| (a - b).abs() < 1e-12;

@@ -114,21 +114,6 @@ impl Side {
             Side::Upper
         }
     }
-
-    pub fn other(self) -> Side {
-        match self {
-            Side::Lower => Side::Upper,
-            Side::Upper => Side::Lower,
-        }
-    }
-
-    /// +1 for the upper side, -1 for the lower.
-    pub fn sign(self) -> f64 {
-        match self {
-            Side::Lower => -1.0,
-            Side::Upper => 1.0,
-        }
-    }
 }
 
 /// The two phases of a trial; they set which lights are on (MODEL 1.3).

@@ -42,11 +42,6 @@ impl FitnessParams {
             success_distance: c.trial.success_distance,
         }
     }
-
-    /// The largest F a trial can score.
-    pub fn max_score(&self) -> f64 {
-        2.0 * (self.weights[0] + self.weights[1] + self.weights[2])
-    }
 }
 
 /// One robot's components, each in [0, 1].
