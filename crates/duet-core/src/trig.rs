@@ -50,32 +50,8 @@ fn kernel_cos<T: Lanes>(x: T, y: T) -> T {
     w + (((k(1.0) - w) - hz) + (z * r - x * y))
 }
 
-/// Rounds to nearest by the 1.5 * 2^52 trick, the integer read from the mantissa.
+/// Rounds to nearest by the 1.5 * 2^52 trick.
 const ROUND: f64 = 6_755_399_441_055_744.0;
-
-/// x = n pi/2 + (hi + lo): returns (x 2/pi + ROUND, whose low bits hold n; hi; lo).
-#[inline(always)]
-fn reduce<T: Lanes>(x: T) -> (T, T, T) {
-    let k = T::splat;
-    let shifted = x * k(INV_PIO2) + k(ROUND);
-    let nf = shifted - k(ROUND);
-    let r = x - nf * k(PIO2_HI);
-    let w = nf * k(PIO2_LO);
-    let hi = r - w;
-    let lo = (r - hi) - w;
-    (shifted, hi, lo)
-}
-
-/// (sin, cos) of x from the kernels' values at its reduced angle and its quadrant.
-#[inline(always)]
-fn by_quadrant(shifted: f64, s: f64, c: f64) -> (f64, f64) {
-    match shifted.to_bits().wrapping_sub(ROUND.to_bits()) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
-}
 
 /// (sin x, cos x), within about an ulp of the correctly rounded values.
 #[inline]
@@ -83,25 +59,33 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if !(x.abs() <= FAST_LIMIT) {
         return x.sin_cos();
     }
-    let (shifted, hi, lo) = reduce(x);
-    by_quadrant(shifted, kernel_sin(hi, lo), kernel_cos(hi, lo))
+    sin_cos_in_range(x)
 }
 
-/// [`sin_cos`] of every lane, with the same bits: the quadrant from n - 4 round(n / 4), in
-/// {-2, ..., 2}, which small integers give exactly.
+/// [`sin_cos`] of every lane, with the same bits.
 #[inline(always)]
 pub(crate) fn sin_cos_lanes<L: Lanes>(x: L) -> (L, L) {
-    let k = L::splat;
-    if L::bits(x.abs().le(k(FAST_LIMIT))) != L::FULL {
+    if L::bits(x.abs().le(L::splat(FAST_LIMIT))) != L::FULL {
         let (mut sin, mut cos) = ([0.0; 8], [0.0; 8]);
         for j in 0..L::WIDTH {
             (sin[j], cos[j]) = sin_cos(x.lane(j));
         }
         return (L::load(&sin), L::load(&cos));
     }
-    let (shifted, hi, lo) = reduce(x);
+    sin_cos_in_range(x)
+}
+
+/// [`sin_cos`] for |x| <= FAST_LIMIT: x = n pi/2 + (hi + lo), the kernels at hi + lo, and the
+/// quadrant from n - 4 round(n / 4), in {-2, ..., 2}, which small integers give exactly.
+#[inline(always)]
+fn sin_cos_in_range<L: Lanes>(x: L) -> (L, L) {
+    let k = L::splat;
+    let n = (x * k(INV_PIO2) + k(ROUND)) - k(ROUND);
+    let r = x - n * k(PIO2_HI);
+    let w = n * k(PIO2_LO);
+    let hi = r - w;
+    let lo = (r - hi) - w;
     let (s, c) = (kernel_sin(hi, lo), kernel_cos(hi, lo));
-    let n = shifted - k(ROUND);
     let quarter = (n * k(0.25) + k(ROUND)) - k(ROUND);
     let q = n - k(4.0) * quarter;
     let (one, two) = (q.eq(k(1.0)), q.abs().eq(k(2.0)));
