@@ -317,18 +317,12 @@ impl<L: Lanes> Body<L> {
             self.y[i] = self.y[i].with_lane(k, pose.position.y);
             self.heading[i] = self.heading[i].with_lane(k, pose.heading());
             let d = pose.dir();
-            self.dir[i] = [
-                self.dir[i][0].with_lane(k, d.x),
-                self.dir[i][1].with_lane(k, d.y),
-            ];
+            self.dir[i] = both(|j| self.dir[i][j].with_lane(k, [d.x, d.y][j]));
         }
         let lane = L::from_bits(1 << k);
         let shut = Vec2::from_angle(0.0);
         self.door_angle = L::select(lane, L::splat(0.0), self.door_angle);
-        self.axis = [
-            L::select(lane, L::splat(shut.x), self.axis[0]),
-            L::select(lane, L::splat(shut.y), self.axis[1]),
-        ];
+        self.axis = both(|j| L::select(lane, L::splat([shut.x, shut.y][j]), self.axis[j]));
         self.phase_two = !lane & self.phase_two;
         for p in &mut self.pressed {
             p.on = !lane & p.on;
@@ -427,10 +421,7 @@ impl<L: Lanes> Body<L> {
         if L::any(lit) {
             let inverse = k(1.0) / dist;
             let away = dist.gt(zero);
-            let towards = [
-                L::select(away, to_light[0] * inverse, hx),
-                L::select(away, to_light[1] * inverse, hy),
-            ];
+            let towards = both(|j| L::select(away, to_light[j] * inverse, self.dir[i][j]));
             for (sum, offset) in light_sum.iter_mut().zip(&s.light_offsets) {
                 let rx = hx * k(offset.x) - hy * k(offset.y);
                 let ry = hx * k(offset.y) + hy * k(offset.x);
@@ -470,10 +461,7 @@ impl<L: Lanes> Body<L> {
     ) -> [L; 3] {
         let m = &f.motion;
         let max = m.max_wheel_speed;
-        let mut speed = [
-            clamp_between(wheels[0], -max, max),
-            clamp_between(wheels[1], -max, max),
-        ];
+        let mut speed = both(|j| clamp_between(wheels[j], -max, max));
         let all = L::every(true);
         if m.noisy && m.additive_motor_noise {
             let k = L::splat;
@@ -540,10 +528,7 @@ impl<L: Lanes> Body<L> {
         let signed = L::select(along.lt(k(0.0)), -grip, grip);
         let kept = L::select(along.abs().le(grip), k(0.0), along - signed);
         let cut = along - kept;
-        [
-            L::select(p.on, d[0] - ax * cut, d[0]),
-            L::select(p.on, d[1] - ay * cut, d[1]),
-        ]
+        both(|j| L::select(p.on, d[j] - self.axis[j] * cut, d[j]))
     }
 
     /// The door's angle after this cycle's presses, in the lanes of `turning`. It turns only
@@ -610,10 +595,7 @@ impl<L: Lanes> Body<L> {
         let d = norm(out[0], out[1]);
         let keep = d.ge(k(door.clearance)) | d.eq(k(0.0));
         let scale = k(door.clearance) / d;
-        [
-            L::select(keep, p[0], nearest[0] + out[0] * scale),
-            L::select(keep, p[1], nearest[1] + out[1] * scale),
-        ]
+        both(|j| L::select(keep, p[j], nearest[j] + out[j] * scale))
     }
 
     /// Where robot `i` heading for `target` ends up: slid along the door, kept out of the other
@@ -642,10 +624,7 @@ impl<L: Lanes> Body<L> {
                 .lt(k(clearance + 1e-6));
             if L::any(near_bar) {
                 let slid = self.slide(&f.door, p);
-                p = [
-                    L::select(near_bar, slid[0], p[0]),
-                    L::select(near_bar, slid[1], p[1]),
-                ];
+                p = both(|j| L::select(near_bar, slid[j], p[j]));
             }
             let gap = [p[0] - other[0], p[1] - other[1]];
             let gap_sq = gap[0] * gap[0] + gap[1] * gap[1];
@@ -656,10 +635,7 @@ impl<L: Lanes> Body<L> {
                 let stuck = overlap & d.eq(k(0.0));
                 active = active & !stuck;
                 let scale = k(apart) / d;
-                p = [
-                    L::select(overlap, other[0] + gap[0] * scale, p[0]),
-                    L::select(overlap, other[1] + gap[1] * scale, p[1]),
-                ];
+                p = both(|j| L::select(overlap, other[j] + gap[j] * scale, p[j]));
             }
             p = [clamp_between(p[0], -hx, hx), clamp_between(p[1], -hy, hy)];
             // the exact distances only where the cheap tests fail, as `||` does
@@ -674,10 +650,7 @@ impl<L: Lanes> Body<L> {
                 apart_ok = apart_ok | gap_sq.sqrt().ge(k(apart - 1e-9));
             }
             let fits = active & door_ok & apart_ok;
-            result = [
-                L::select(fits, p[0], result[0]),
-                L::select(fits, p[1], result[1]),
-            ];
+            result = both(|j| L::select(fits, p[j], result[j]));
             active = active & !fits;
             if !L::any(active) {
                 break;
@@ -714,10 +687,7 @@ impl<L: Lanes> Body<L> {
                 let moved = !angle.eq(self.door_angle);
                 if L::any(moved) {
                     let axis = from_angle(angle);
-                    self.axis = [
-                        L::select(moved, axis[0], self.axis[0]),
-                        L::select(moved, axis[1], self.axis[1]),
-                    ];
+                    self.axis = both(|j| L::select(moved, axis[j], self.axis[j]));
                     self.door_angle = angle;
                 }
             }
@@ -733,10 +703,7 @@ impl<L: Lanes> Body<L> {
                 let heading = wrap_near(self.heading[i] + delta);
                 let dir = from_angle(heading);
                 self.heading[i] = L::select(turns, heading, self.heading[i]);
-                self.dir[i] = [
-                    L::select(turns, dir[0], self.dir[i][0]),
-                    L::select(turns, dir[1], self.dir[i][1]),
-                ];
+                self.dir[i] = both(|j| L::select(turns, dir[j], self.dir[i][j]));
             }
         }
         self.speakers = speakers;
