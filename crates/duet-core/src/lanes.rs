@@ -38,8 +38,16 @@ pub trait Lanes:
     }
     fn lt(self, o: Self) -> Self::Mask;
     fn le(self, o: Self) -> Self::Mask;
-    fn gt(self, o: Self) -> Self::Mask;
-    fn ge(self, o: Self) -> Self::Mask;
+    /// `o < self`, which is `self > o` for every pair, NaN included.
+    #[inline(always)]
+    fn gt(self, o: Self) -> Self::Mask {
+        o.lt(self)
+    }
+    /// `o <= self`, which is `self >= o` for every pair, NaN included.
+    #[inline(always)]
+    fn ge(self, o: Self) -> Self::Mask {
+        o.le(self)
+    }
     fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
     fn abs(self) -> Self;
     fn sqrt(self) -> Self;
@@ -75,7 +83,11 @@ pub trait Lanes:
     fn shl_words<const N: i32>(a: Self::Words) -> Self::Words;
     fn shr_words<const N: i32>(a: Self::Words) -> Self::Words;
     fn and_words(a: Self::Words, b: Self::Words) -> Self::Words;
-    fn select_words(mask: Self::Mask, yes: Self::Words, no: Self::Words) -> Self::Words;
+    /// [`Lanes::select`] of words, through the lanes whose bits they are.
+    #[inline(always)]
+    fn select_words(mask: Self::Mask, yes: Self::Words, no: Self::Words) -> Self::Words {
+        Self::select(mask, Self::from_words(yes), Self::from_words(no)).to_words()
+    }
     /// Every word `x`.
     #[inline(always)]
     fn splat_words(x: u64) -> Self::Words {
@@ -138,14 +150,6 @@ impl Lanes for f64 {
     #[inline(always)]
     fn le(self, o: Self) -> bool {
         self <= o
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> bool {
-        self > o
-    }
-    #[inline(always)]
-    fn ge(self, o: Self) -> bool {
-        self >= o
     }
     #[inline(always)]
     fn select(mask: bool, yes: Self, no: Self) -> Self {
@@ -217,14 +221,6 @@ impl Lanes for f64 {
         a >> N
     }
     #[inline(always)]
-    fn select_words(mask: bool, yes: u64, no: u64) -> u64 {
-        if mask {
-            yes
-        } else {
-            no
-        }
-    }
-    #[inline(always)]
     fn and_words(a: u64, b: u64) -> u64 {
         a & b
     }
@@ -266,7 +262,7 @@ macro_rules! register_lanes {
         $castsi_pd:ident, $castpd_si:ident, $loadu_si:ident, $storeu_si:ident,
         $add_epi64:ident, $xor_si:ident, $or_si:ident, $and_si:ident, $slli_epi64:ident,
         $srli_epi64:ident;
-        lt = $lt:path, le = $le:path, gt = $gt:path, ge = $ge:path, eq = $eq:path,
+        lt = $lt:path, le = $le:path, eq = $eq:path,
         blend = $blend:path, and = $and:ident, or = $or:ident, xor = $xor:ident,
         all = $all:expr, every = |$v:ident| $every:expr, bits = $bits:path,
         from_bits = |$b:ident| $from_bits:expr
@@ -332,14 +328,6 @@ macro_rules! register_lanes {
             #[inline(always)]
             fn le(self, o: Self) -> $mask {
                 $mask(unsafe { $le(self.0, o.0) })
-            }
-            #[inline(always)]
-            fn gt(self, o: Self) -> $mask {
-                $mask(unsafe { $gt(self.0, o.0) })
-            }
-            #[inline(always)]
-            fn ge(self, o: Self) -> $mask {
-                $mask(unsafe { $ge(self.0, o.0) })
             }
             #[inline(always)]
             fn select(mask: $mask, yes: Self, no: Self) -> Self {
@@ -411,10 +399,6 @@ macro_rules! register_lanes {
                 unsafe { $srli_epi64::<N>(a) }
             }
             #[inline(always)]
-            fn select_words(mask: $mask, yes: $si, no: $si) -> $si {
-                unsafe { $castpd_si($blend($castsi_pd(no), $castsi_pd(yes), mask.0)) }
-            }
-            #[inline(always)]
             fn and_words(a: $si, b: $si) -> $si {
                 unsafe { $and_si(a, b) }
             }
@@ -471,7 +455,7 @@ mod sse2 {
         _mm_xor_pd, _mm_andnot_pd, _mm_sqrt_pd, _mm_castsi128_pd, _mm_castpd_si128,
         _mm_loadu_si128, _mm_storeu_si128, _mm_add_epi64, _mm_xor_si128, _mm_or_si128,
         _mm_and_si128, _mm_slli_epi64, _mm_srli_epi64;
-        lt = _mm_cmplt_pd, le = _mm_cmple_pd, gt = _mm_cmpgt_pd, ge = _mm_cmpge_pd, eq = _mm_cmpeq_pd,
+        lt = _mm_cmplt_pd, le = _mm_cmple_pd, eq = _mm_cmpeq_pd,
         blend = blend, and = _mm_and_pd, or = _mm_or_pd, xor = _mm_xor_pd,
         all = _mm_castsi128_pd(_mm_set1_epi64x(-1)),
         every = |v| _mm_castsi128_pd(_mm_set1_epi64x(-(v as i64))), bits = _mm_movemask_pd,
@@ -497,7 +481,6 @@ mod avx {
         _mm256_add_epi64, _mm256_xor_si256, _mm256_or_si256, _mm256_and_si256, _mm256_slli_epi64,
         _mm256_srli_epi64;
         lt = _mm256_cmp_pd::<_CMP_LT_OQ>, le = _mm256_cmp_pd::<_CMP_LE_OQ>,
-        gt = _mm256_cmp_pd::<_CMP_GT_OQ>, ge = _mm256_cmp_pd::<_CMP_GE_OQ>,
         eq = _mm256_cmp_pd::<_CMP_EQ_OQ>, blend = _mm256_blendv_pd, and = _mm256_and_pd,
         or = _mm256_or_pd, xor = _mm256_xor_pd, all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)),
         every = |v| _mm256_castsi256_pd(_mm256_set1_epi64x(-(v as i64))), bits = _mm256_movemask_pd,
@@ -543,7 +526,6 @@ mod avx512 {
         _mm512_castsi512_pd, _mm512_castpd_si512, _mm512_loadu_si512, _mm512_storeu_si512,
         _mm512_add_epi64, _mm512_xor_si512, _mm512_or_si512, _mm512_and_si512, sll, srl;
         lt = _mm512_cmp_pd_mask::<_CMP_LT_OQ>, le = _mm512_cmp_pd_mask::<_CMP_LE_OQ>,
-        gt = _mm512_cmp_pd_mask::<_CMP_GT_OQ>, ge = _mm512_cmp_pd_mask::<_CMP_GE_OQ>,
         eq = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>, blend = blend, and = _kand_mask8,
         or = _kor_mask8, xor = _kxor_mask8, all = 0xff,
         every = |v| _cvtu32_mask8(if v { 0xff } else { 0 }), bits = _cvtmask8_u32,
@@ -623,14 +605,6 @@ mod portable {
             self.test(o, |a, b| a <= b)
         }
         #[inline(always)]
-        fn gt(self, o: Self) -> PlainMask<N> {
-            self.test(o, |a, b| a > b)
-        }
-        #[inline(always)]
-        fn ge(self, o: Self) -> PlainMask<N> {
-            self.test(o, |a, b| a >= b)
-        }
-        #[inline(always)]
         fn select(mask: PlainMask<N>, yes: Self, no: Self) -> Self {
             Self(from_fn(|k| f64::select(mask.0[k], yes.0[k], no.0[k])))
         }
@@ -694,10 +668,6 @@ mod portable {
         #[inline(always)]
         fn shr_words<const S: i32>(a: [u64; N]) -> [u64; N] {
             a.map(f64::shr_words::<S>)
-        }
-        #[inline(always)]
-        fn select_words(mask: PlainMask<N>, yes: [u64; N], no: [u64; N]) -> [u64; N] {
-            from_fn(|k| f64::select_words(mask.0[k], yes[k], no[k]))
         }
         #[inline(always)]
         fn and_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
