@@ -58,16 +58,12 @@ pub struct TrialScore {
     pub f: f64,
 }
 
-fn clip01(x: f64) -> f64 {
-    x.clamp(0.0, 1.0)
-}
-
 /// 1 - d_min / d_0, clipped to [0, 1]; full credit when the robot started on target.
 fn progress(d0: f64, dmin: f64) -> f64 {
     if d0 <= 0.0 {
         1.0
     } else {
-        clip01(1.0 - dmin / d0)
+        (1.0 - dmin / d0).clamp(0.0, 1.0)
     }
 }
 
@@ -162,17 +158,12 @@ impl TrialScorer {
         let d0 = self.phase_two_d0.map_or(0.0, |d| d[i]);
         let approach = progress(d0, self.phase_two_dmin[i]);
         let opening = (self.widest / self.p.opening_target).min(1.0);
+        let beyond = self
+            .beyond_g0
+            .map_or(0.0, |g0| progress(g0[i], self.beyond_gmin[i]));
         match self.p.shaping {
-            Phase2Shaping::PushPoint => {
-                let beyond = self
-                    .beyond_g0
-                    .map_or(0.0, |g0| progress(g0[i], self.beyond_gmin[i]));
-                0.25 * approach + 0.25 * opening + 0.25 * beyond
-            }
+            Phase2Shaping::PushPoint => 0.25 * approach + 0.25 * opening + 0.25 * beyond,
             Phase2Shaping::PressCredit => {
-                let beyond = self
-                    .beyond_g0
-                    .map_or(0.0, |g0| progress(g0[i], self.beyond_gmin[i]));
                 let press = (self.longest_press[i] as f64 / self.p.press_cycles as f64).min(1.0);
                 0.2 * (approach + press + opening + beyond)
             }
