@@ -104,23 +104,21 @@ impl Stream {
 /// One step of xoshiro256++ on every lane's state: the output, and the state advanced.
 #[inline(always)]
 fn xoshiro_step<L: Lanes>(s: &mut [L::Words; 4]) -> L::Words {
-    let out = L::add_words(rotate::<L>(L::add_words(s[0], s[3]), 23), s[0]);
+    let out = L::add_words(rotate::<L, 23, 41>(L::add_words(s[0], s[3])), s[0]);
     let t = L::shl_words::<17>(s[1]);
     s[2] = L::xor_words(s[2], s[0]);
     s[3] = L::xor_words(s[3], s[1]);
     s[1] = L::xor_words(s[1], s[2]);
     s[0] = L::xor_words(s[0], s[3]);
     s[2] = L::xor_words(s[2], t);
-    s[3] = rotate::<L>(s[3], 45);
+    s[3] = rotate::<L, 45, 19>(s[3]);
     out
 }
 
+/// The words rotated left by `K` bits (`R` = 64 - `K`).
 #[inline(always)]
-fn rotate<L: Lanes>(x: L::Words, k: i32) -> L::Words {
-    match k {
-        23 => L::or_words(L::shl_words::<23>(x), L::shr_words::<41>(x)),
-        _ => L::or_words(L::shl_words::<45>(x), L::shr_words::<19>(x)),
-    }
+fn rotate<L: Lanes, const K: i32, const R: i32>(x: L::Words) -> L::Words {
+    L::or_words(L::shl_words::<K>(x), L::shr_words::<R>(x))
 }
 
 /// One [`Stream`] per lane, drawn from in the lanes of a mask only, so that every lane's

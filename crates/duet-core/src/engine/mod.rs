@@ -514,7 +514,7 @@ impl<'s, L: Lanes> Engine<'s, L> {
         results: &mut Vec<(usize, Evaluation)>,
         observer: &mut O,
     ) {
-        let outcome = self.outcomes_of(k);
+        let outcome = self.last.of(k).expect("an ended lane");
         let slot = self.slots[k].as_mut().expect("a lane with a job");
         let environment = jobs[slot.job].order[slot.trial];
         let (s, body, rules, scores) = (self.s, &self.body, &self.rules, &self.scores);
@@ -529,10 +529,6 @@ impl<'s, L: Lanes> Engine<'s, L> {
         let slot = self.slots[k].take().expect("a lane with a job");
         results.push((slot.job, Evaluation::of_trials(slot.records)));
         self.start_job(k, jobs, next, results, observer);
-    }
-
-    fn outcomes_of(&self, k: usize) -> Outcome {
-        self.last.of(k).expect("an ended lane")
     }
 }
 
