@@ -22,33 +22,19 @@ pub(super) struct Rules<L: Lanes> {
     pub phase_two_start: L,
 }
 
-/// Each lane's outcome this cycle, as bit sets.
+/// Each lane's outcome this cycle: a bit set per outcome, in the order of `Outcome::ALL`. The
+/// rules give a lane one outcome at most.
 #[derive(Debug, Clone, Copy, Default)]
-pub(super) struct Outcomes {
-    pub crash: u32,
-    pub trial_and_error: u32,
-    pub success: u32,
-    pub timeout: u32,
-}
+pub(super) struct Outcomes([u32; 4]);
 
 impl Outcomes {
     pub fn any(&self) -> u32 {
-        self.crash | self.trial_and_error | self.success | self.timeout
+        self.0.iter().fold(0, |all, bits| all | bits)
     }
 
     pub fn of(&self, k: usize) -> Option<Outcome> {
-        let bit = |b: u32| b >> k & 1 != 0;
-        if bit(self.crash) {
-            Some(Outcome::Crash)
-        } else if bit(self.trial_and_error) {
-            Some(Outcome::TrialAndError)
-        } else if bit(self.success) {
-            Some(Outcome::Success)
-        } else if bit(self.timeout) {
-            Some(Outcome::Timeout)
-        } else {
-            None
-        }
+        let held = self.0.iter().position(|bits| bits >> k & 1 != 0);
+        held.map(|o| Outcome::ALL[o])
     }
 }
 
@@ -175,12 +161,13 @@ impl<L: Lanes> Rules<L> {
             self.phase_two_start = L::select(switch, self.cycle, self.phase_two_start);
         }
         let timeout = rest & self.cycle.ge(k(rules.max_cycles as f64));
-        Outcomes {
-            crash: L::bits(crash),
-            trial_and_error: L::bits(trial_and_error),
-            success: L::bits(success),
-            timeout: L::bits(timeout),
-        }
+        let bits = L::bits;
+        Outcomes([
+            bits(success),
+            bits(crash),
+            bits(trial_and_error),
+            bits(timeout),
+        ])
     }
 }
 
