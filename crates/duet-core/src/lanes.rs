@@ -259,10 +259,10 @@ macro_rules! register_lanes {
         $name:ident, $mask:ident, $width:literal, $pd:ty, $si:ty, $m:ty;
         $set1_pd:ident, $loadu_pd:ident, $storeu_pd:ident, $add_pd:ident, $sub_pd:ident,
         $mul_pd:ident, $div_pd:ident, $xor_pd:ident, $andnot_pd:ident, $sqrt_pd:ident,
-        $castsi_pd:ident, $castpd_si:ident, $loadu_si:ident, $storeu_si:ident,
-        $add_epi64:ident, $xor_si:ident, $or_si:ident, $and_si:ident, $slli_epi64:ident,
+        $castsi_pd:ident, $castpd_si:ident, $loadu_si:ident, $storeu_si:ident, $slli_epi64:ident,
         $srli_epi64:ident;
-        lt = $lt:path, le = $le:path, eq = $eq:path,
+        compare = [$($compare:ident = $compare_op:path),*],
+        words = [$($word:ident = $word_op:ident),*],
         blend = $blend:path, and = $and:ident, or = $or:ident, xor = $xor:ident,
         all = $all:expr, every = |$v:ident| $every:expr, bits = $bits:path,
         from_bits = |$b:ident| $from_bits:expr
@@ -321,14 +321,12 @@ macro_rules! register_lanes {
                 $mask(unsafe { $every })
             }
             // the ordered, quiet predicates: false when either side is NaN, as Rust's operators
-            #[inline(always)]
-            fn lt(self, o: Self) -> $mask {
-                $mask(unsafe { $lt(self.0, o.0) })
-            }
-            #[inline(always)]
-            fn le(self, o: Self) -> $mask {
-                $mask(unsafe { $le(self.0, o.0) })
-            }
+            $(
+                #[inline(always)]
+                fn $compare(self, o: Self) -> $mask {
+                    $mask(unsafe { $compare_op(self.0, o.0) })
+                }
+            )*
             #[inline(always)]
             fn select(mask: $mask, yes: Self, no: Self) -> Self {
                 Self(unsafe { $blend(no.0, yes.0, mask.0) })
@@ -363,10 +361,6 @@ macro_rules! register_lanes {
             fn from_bits($b: u32) -> $mask {
                 $mask(unsafe { $from_bits })
             }
-            #[inline(always)]
-            fn eq(self, o: Self) -> $mask {
-                $mask(unsafe { $eq(self.0, o.0) })
-            }
             type Words = $si;
             #[inline(always)]
             fn load_words(src: &[u64]) -> $si {
@@ -378,18 +372,12 @@ macro_rules! register_lanes {
                 let dst = &mut dst[..$width];
                 unsafe { $storeu_si(dst.as_mut_ptr().cast(), w) }
             }
-            #[inline(always)]
-            fn add_words(a: $si, b: $si) -> $si {
-                unsafe { $add_epi64(a, b) }
-            }
-            #[inline(always)]
-            fn xor_words(a: $si, b: $si) -> $si {
-                unsafe { $xor_si(a, b) }
-            }
-            #[inline(always)]
-            fn or_words(a: $si, b: $si) -> $si {
-                unsafe { $or_si(a, b) }
-            }
+            $(
+                #[inline(always)]
+                fn $word(a: $si, b: $si) -> $si {
+                    unsafe { $word_op(a, b) }
+                }
+            )*
             #[inline(always)]
             fn shl_words<const N: i32>(a: $si) -> $si {
                 unsafe { $slli_epi64::<N>(a) }
@@ -397,10 +385,6 @@ macro_rules! register_lanes {
             #[inline(always)]
             fn shr_words<const N: i32>(a: $si) -> $si {
                 unsafe { $srli_epi64::<N>(a) }
-            }
-            #[inline(always)]
-            fn and_words(a: $si, b: $si) -> $si {
-                unsafe { $and_si(a, b) }
             }
             #[inline(always)]
             fn to_words(self) -> $si {
@@ -453,9 +437,10 @@ mod sse2 {
         F64x2, Mask2, 2, __m128d, __m128i, __m128d;
         _mm_set1_pd, _mm_loadu_pd, _mm_storeu_pd, _mm_add_pd, _mm_sub_pd, _mm_mul_pd, _mm_div_pd,
         _mm_xor_pd, _mm_andnot_pd, _mm_sqrt_pd, _mm_castsi128_pd, _mm_castpd_si128,
-        _mm_loadu_si128, _mm_storeu_si128, _mm_add_epi64, _mm_xor_si128, _mm_or_si128,
-        _mm_and_si128, _mm_slli_epi64, _mm_srli_epi64;
-        lt = _mm_cmplt_pd, le = _mm_cmple_pd, eq = _mm_cmpeq_pd,
+        _mm_loadu_si128, _mm_storeu_si128, _mm_slli_epi64, _mm_srli_epi64;
+        compare = [lt = _mm_cmplt_pd, le = _mm_cmple_pd, eq = _mm_cmpeq_pd],
+        words = [add_words = _mm_add_epi64, xor_words = _mm_xor_si128, or_words = _mm_or_si128,
+            and_words = _mm_and_si128],
         blend = blend, and = _mm_and_pd, or = _mm_or_pd, xor = _mm_xor_pd,
         all = _mm_castsi128_pd(_mm_set1_epi64x(-1)),
         every = |v| _mm_castsi128_pd(_mm_set1_epi64x(-(v as i64))), bits = _mm_movemask_pd,
@@ -478,11 +463,13 @@ mod avx {
         _mm256_set1_pd, _mm256_loadu_pd, _mm256_storeu_pd, _mm256_add_pd, _mm256_sub_pd,
         _mm256_mul_pd, _mm256_div_pd, _mm256_xor_pd, _mm256_andnot_pd, _mm256_sqrt_pd,
         _mm256_castsi256_pd, _mm256_castpd_si256, _mm256_loadu_si256, _mm256_storeu_si256,
-        _mm256_add_epi64, _mm256_xor_si256, _mm256_or_si256, _mm256_and_si256, _mm256_slli_epi64,
-        _mm256_srli_epi64;
-        lt = _mm256_cmp_pd::<_CMP_LT_OQ>, le = _mm256_cmp_pd::<_CMP_LE_OQ>,
-        eq = _mm256_cmp_pd::<_CMP_EQ_OQ>, blend = _mm256_blendv_pd, and = _mm256_and_pd,
-        or = _mm256_or_pd, xor = _mm256_xor_pd, all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)),
+        _mm256_slli_epi64, _mm256_srli_epi64;
+        compare = [lt = _mm256_cmp_pd::<_CMP_LT_OQ>, le = _mm256_cmp_pd::<_CMP_LE_OQ>,
+            eq = _mm256_cmp_pd::<_CMP_EQ_OQ>],
+        words = [add_words = _mm256_add_epi64, xor_words = _mm256_xor_si256,
+            or_words = _mm256_or_si256, and_words = _mm256_and_si256],
+        blend = _mm256_blendv_pd, and = _mm256_and_pd, or = _mm256_or_pd, xor = _mm256_xor_pd,
+        all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)),
         every = |v| _mm256_castsi256_pd(_mm256_set1_epi64x(-(v as i64))), bits = _mm256_movemask_pd,
         from_bits = |b| {
             let lane = |k| lane_word(b, k);
@@ -524,10 +511,12 @@ mod avx512 {
         _mm512_set1_pd, _mm512_loadu_pd, _mm512_storeu_pd, _mm512_add_pd, _mm512_sub_pd,
         _mm512_mul_pd, _mm512_div_pd, _mm512_xor_pd, _mm512_andnot_pd, _mm512_sqrt_pd,
         _mm512_castsi512_pd, _mm512_castpd_si512, _mm512_loadu_si512, _mm512_storeu_si512,
-        _mm512_add_epi64, _mm512_xor_si512, _mm512_or_si512, _mm512_and_si512, sll, srl;
-        lt = _mm512_cmp_pd_mask::<_CMP_LT_OQ>, le = _mm512_cmp_pd_mask::<_CMP_LE_OQ>,
-        eq = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>, blend = blend, and = _kand_mask8,
-        or = _kor_mask8, xor = _kxor_mask8, all = 0xff,
+        sll, srl;
+        compare = [lt = _mm512_cmp_pd_mask::<_CMP_LT_OQ>, le = _mm512_cmp_pd_mask::<_CMP_LE_OQ>,
+            eq = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>],
+        words = [add_words = _mm512_add_epi64, xor_words = _mm512_xor_si512,
+            or_words = _mm512_or_si512, and_words = _mm512_and_si512],
+        blend = blend, and = _kand_mask8, or = _kor_mask8, xor = _kxor_mask8, all = 0xff,
         every = |v| _cvtu32_mask8(if v { 0xff } else { 0 }), bits = _cvtmask8_u32,
         from_bits = |b| _cvtu32_mask8(b)
     );
