@@ -537,13 +537,6 @@ mod portable {
     #[derive(Clone, Copy, Debug)]
     pub struct PlainMask<const N: usize>([bool; N]);
 
-    impl<const N: usize> Plain<N> {
-        #[inline(always)]
-        fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> PlainMask<N> {
-            PlainMask(from_fn(|k| f(self.0[k], o.0[k])))
-        }
-    }
-
     macro_rules! lane_op {
         ($type:ident, $trait:ident, $method:ident, $op:tt) => {
             impl<const N: usize> $trait for $type<N> {
@@ -578,6 +571,24 @@ mod portable {
         }
     }
 
+    /// Comparisons and two-word operations lane by lane, each f64's.
+    macro_rules! by_f64 {
+        ($($compare:ident),*; $($word:ident),*) => {
+            $(
+                #[inline(always)]
+                fn $compare(self, o: Self) -> PlainMask<N> {
+                    PlainMask(from_fn(|k| <f64 as Lanes>::$compare(self.0[k], o.0[k])))
+                }
+            )*
+            $(
+                #[inline(always)]
+                fn $word(a: [u64; N], b: [u64; N]) -> [u64; N] {
+                    from_fn(|k| <f64 as Lanes>::$word(a[k], b[k]))
+                }
+            )*
+        };
+    }
+
     impl<const N: usize> Lanes for Plain<N> {
         const WIDTH: usize = N;
         type Mask = PlainMask<N>;
@@ -585,14 +596,7 @@ mod portable {
         fn every(value: bool) -> PlainMask<N> {
             PlainMask([value; N])
         }
-        #[inline(always)]
-        fn lt(self, o: Self) -> PlainMask<N> {
-            self.test(o, |a, b| a < b)
-        }
-        #[inline(always)]
-        fn le(self, o: Self) -> PlainMask<N> {
-            self.test(o, |a, b| a <= b)
-        }
+        by_f64!(lt, le, eq; add_words, xor_words, or_words, and_words);
         #[inline(always)]
         fn select(mask: PlainMask<N>, yes: Self, no: Self) -> Self {
             Self(from_fn(|k| f64::select(mask.0[k], yes.0[k], no.0[k])))
@@ -625,10 +629,6 @@ mod portable {
         fn from_bits(bits: u32) -> PlainMask<N> {
             PlainMask(from_fn(|k| <f64 as Lanes>::from_bits(bits >> k)))
         }
-        #[inline(always)]
-        fn eq(self, o: Self) -> PlainMask<N> {
-            self.test(o, |a, b| a == b)
-        }
         type Words = [u64; N];
         #[inline(always)]
         fn load_words(src: &[u64]) -> [u64; N] {
@@ -639,28 +639,12 @@ mod portable {
             dst[..N].copy_from_slice(&w);
         }
         #[inline(always)]
-        fn add_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
-            from_fn(|k| a[k].wrapping_add(b[k]))
-        }
-        #[inline(always)]
-        fn xor_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
-            from_fn(|k| a[k] ^ b[k])
-        }
-        #[inline(always)]
-        fn or_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
-            from_fn(|k| a[k] | b[k])
-        }
-        #[inline(always)]
         fn shl_words<const S: i32>(a: [u64; N]) -> [u64; N] {
             a.map(f64::shl_words::<S>)
         }
         #[inline(always)]
         fn shr_words<const S: i32>(a: [u64; N]) -> [u64; N] {
             a.map(f64::shr_words::<S>)
-        }
-        #[inline(always)]
-        fn and_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
-            from_fn(|k| a[k] & b[k])
         }
         #[inline(always)]
         fn to_words(self) -> [u64; N] {
