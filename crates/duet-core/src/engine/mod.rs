@@ -269,15 +269,14 @@ fn trial_record<L: Lanes>(
     let started_two = L::bits(body.phase_two) >> k & 1 != 0;
     let state = rules.state(k, Some(outcome), started_two);
     let scorer = scores.scorer(k, s.fitness, environment, &state, started_two);
-    let (phase_two_cycles, sc_correct) = scores.phase_two_counts(k);
     TrialRecord {
         environment,
         outcome,
         cycles: state.cycle,
         score: scorer.score(&state),
         start_sides: state.start_sides,
-        phase_two_cycles,
-        sc_correct,
+        phase_two_cycles: scorer.phase_two_cycles,
+        sc_correct: scorer.sc_correct,
     }
 }
 

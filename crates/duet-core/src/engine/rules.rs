@@ -475,14 +475,6 @@ impl<L: Lanes> Scores<L> {
             }
         }
     }
-
-    /// Phase-2 cycles and how many of them each robot's Sc was right, in lane `k`.
-    pub fn phase_two_counts(&self, k: usize) -> (u32, [u32; 2]) {
-        (
-            self.phase_two_cycles.lane(k) as u32,
-            both(|i| self.sc_correct[i].lane(k) as u32),
-        )
-    }
 }
 
 #[cfg(test)]
