@@ -313,11 +313,7 @@ impl<L: Lanes> Body<L> {
     #[inline(always)]
     pub fn begin_trial(&mut self, k: usize, env: Environment, poses: Option<[Pose; 2]>) {
         for (i, pose) in poses.iter().flatten().enumerate() {
-            self.x[i] = self.x[i].with_lane(k, pose.position.x);
-            self.y[i] = self.y[i].with_lane(k, pose.position.y);
-            self.heading[i] = self.heading[i].with_lane(k, pose.heading());
-            let d = pose.dir();
-            self.dir[i] = both(|j| self.dir[i][j].with_lane(k, [d.x, d.y][j]));
+            self.place(i, k, *pose);
         }
         let lane = L::from_bits(1 << k);
         let shut = Vec2::from_angle(0.0);
@@ -334,6 +330,16 @@ impl<L: Lanes> Body<L> {
         {
             *colour = colour.with_lane(k, env.colour(side).reading());
         }
+    }
+
+    /// Robot `i` of lane `k` at `pose`.
+    #[inline(always)]
+    pub fn place(&mut self, i: usize, k: usize, pose: Pose) {
+        self.x[i] = self.x[i].with_lane(k, pose.position.x);
+        self.y[i] = self.y[i].with_lane(k, pose.position.y);
+        self.heading[i] = self.heading[i].with_lane(k, pose.heading());
+        let d = pose.dir();
+        self.dir[i] = both(|j| self.dir[i][j].with_lane(k, [d.x, d.y][j]));
     }
 
     /// The lanes whose door turns anticlockwise, where Sc = 1 is right.

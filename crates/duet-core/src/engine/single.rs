@@ -107,7 +107,7 @@ impl Single {
             return Err(Error::invalid("robot", i, "0 or 1"));
         }
         self.check_pose(i, pose, self.body.pose(1 - i, 0))?;
-        self.set_pose(i, pose);
+        self.body.place(i, 0, pose);
         if self.cycle() == 0 {
             self.restart();
         }
@@ -118,7 +118,7 @@ impl Single {
     pub fn place_pair(&mut self, poses: [Pose; 2]) -> Result<(), Error> {
         self.check_pose(1, poses[1], Vec2::new(0.0, -1e6))?;
         self.check_pose(0, poses[0], poses[1].position)?;
-        self.set_pose(1, poses[1]);
+        self.body.place(1, 0, poses[1]);
         self.place(0, poses[0])
     }
 
@@ -136,14 +136,6 @@ impl Single {
                 &problem,
             )),
         }
-    }
-
-    fn set_pose(&mut self, i: usize, pose: Pose) {
-        let b = &mut self.body;
-        b.x[i] = pose.position.x;
-        b.y[i] = pose.position.y;
-        b.heading[i] = pose.heading();
-        b.dir[i] = [pose.dir().x, pose.dir().y];
     }
 
     /// Why robot `i` cannot stand at `pose` with the other at `other`, if it cannot.
@@ -178,8 +170,7 @@ impl Single {
 
     /// What the robots sense now, robot 0 first (noise drawn from the trial's stream).
     pub fn sense(&mut self) -> [Readings; 2] {
-        let first = self.body.read(&self.s.fixed, 0, &mut self.streams);
-        [first, self.body.read(&self.s.fixed, 1, &mut self.streams)]
+        both(|i| self.body.read(&self.s.fixed, i, &mut self.streams))
     }
 
     /// One cycle with these wheels and speakers, scored with these Sc; how the trial ended,
