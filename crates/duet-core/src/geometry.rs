@@ -1,7 +1,7 @@
 //! Plane geometry: vectors and angles. The ray casts and the door's segment are worked out in
 //! lanes in [`crate::engine`].
 
-use std::ops::{Add, Mul, Neg, Sub};
+use std::ops::{Mul, Sub};
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Vec2 {
@@ -36,13 +36,6 @@ impl Vec2 {
     }
 }
 
-impl Add for Vec2 {
-    type Output = Vec2;
-    fn add(self, o: Vec2) -> Vec2 {
-        Vec2::new(self.x + o.x, self.y + o.y)
-    }
-}
-
 impl Sub for Vec2 {
     type Output = Vec2;
     fn sub(self, o: Vec2) -> Vec2 {
@@ -54,13 +47,6 @@ impl Mul<f64> for Vec2 {
     type Output = Vec2;
     fn mul(self, k: f64) -> Vec2 {
         Vec2::new(self.x * k, self.y * k)
-    }
-}
-
-impl Neg for Vec2 {
-    type Output = Vec2;
-    fn neg(self) -> Vec2 {
-        Vec2::new(-self.x, -self.y)
     }
 }
 
