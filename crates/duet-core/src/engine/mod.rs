@@ -23,7 +23,7 @@ use crate::rng::{LaneStreams, Stream, StreamKey};
 use crate::sim::sensors::{FS, IR1, READINGS, SI};
 use crate::sim::{Environment, Side};
 use crate::task::evaluation::{
-    all_orders, evaluation_sequences, side_index, Evaluation, Intervention, ScRule, TrialRecord,
+    all_orders, evaluation_sequences, Evaluation, Intervention, ScRule, TrialRecord,
     POST_EVALUATION_GENERATION,
 };
 use crate::task::fitness::{zone_gap, FitnessParams};
@@ -483,8 +483,8 @@ impl<'s, L: Lanes> Engine<'s, L> {
         let set = |bits: &mut u32, on: bool| *bits = *bits & !bit | (on as u32) << k;
         let iv = &self.s.intervention;
         for i in 0..2 {
-            set(&mut self.deaf[i], iv.deaf[side_index(sides[i])]);
-            set(&mut self.mute[i], iv.mute[side_index(sides[i])]);
+            set(&mut self.deaf[i], iv.deaf[sides[i] as usize]);
+            set(&mut self.mute[i], iv.mute[sides[i] as usize]);
         }
         let rule = ScRule::of_trial(
             iv,

@@ -100,10 +100,12 @@ impl Environment {
     }
 }
 
+/// The half of the arena below the door (y < 0) or above it; as an index (`side as usize`),
+/// the lower is 0, as [`crate::task::Intervention`] counts the sides.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Side {
-    Lower,
-    Upper,
+    Lower = 0,
+    Upper = 1,
 }
 
 impl Side {

@@ -85,13 +85,6 @@ impl ScRule {
     }
 }
 
-pub(crate) fn side_index(side: Side) -> usize {
-    match side {
-        Side::Lower => 0,
-        Side::Upper => 1,
-    }
-}
-
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
     /// Mean trial score.
