@@ -407,11 +407,7 @@ impl<L: Lanes> Body<L> {
                     unit_clamp(k(1.0) - (t - k(f.radius)) / k(s.ir_range)),
                     zero,
                 );
-                out[IR1 + ray] = if multiplicative {
-                    noisy(value, s.ir_noise, streams)
-                } else {
-                    value
-                };
+                out[IR1 + ray] = noisy(multiplicative, value, s.ir_noise, streams);
             }
         }
         let (x, y) = (self.x[i], self.y[i]);
@@ -437,11 +433,7 @@ impl<L: Lanes> Body<L> {
         }
         for (j, sum) in light_sum.into_iter().enumerate() {
             let value = L::select(sum.gt(k(1.0)), k(1.0), sum);
-            out[AL1 + j] = if multiplicative {
-                noisy(value, s.light_noise, streams)
-            } else {
-                value
-            };
+            out[AL1 + j] = noisy(multiplicative, value, s.light_noise, streams);
         }
         if s.noisy && s.additive {
             add_noise(s, &mut out, streams);
@@ -728,11 +720,12 @@ fn wrap_near<L: Lanes>(a: L) -> L {
     )
 }
 
-/// Multiplicative noise on the lanes whose reading is not 0 (a 0 stays 0 and draws nothing).
+/// Multiplicative noise where `on`, on the lanes whose reading is not 0 (a 0 stays 0 and
+/// draws nothing).
 #[inline(always)]
-fn noisy<L: Lanes>(value: L, amplitude: f64, streams: &mut LaneStreams<L>) -> L {
+fn noisy<L: Lanes>(on: bool, value: L, amplitude: f64, streams: &mut LaneStreams<L>) -> L {
     let draw = !value.eq(L::splat(0.0));
-    if !L::any(draw) {
+    if !on || !L::any(draw) {
         return value;
     }
     let factor = streams.noise_factor(draw, amplitude);
