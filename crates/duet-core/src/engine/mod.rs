@@ -439,11 +439,7 @@ impl<'s, L: Lanes> Engine<'s, L> {
             let j = next.fetch_add(1, Ordering::Relaxed);
             let Some(job) = jobs.get(j) else { return };
             if job.order.is_empty() {
-                let nothing = Evaluation {
-                    fitness: 0.0,
-                    trials: Vec::new(),
-                };
-                results.push((j, nothing));
+                results.push((j, Evaluation::of_trials(Vec::new())));
                 continue;
             }
             self.mc.install(k, &job.network, self.s.dt);

@@ -305,10 +305,7 @@ pub fn evaluate_group<C: Controller>(
     let oracle_trials = config.controller.oracle_trials(key.generation, order.len());
     let mut trials = Vec::with_capacity(order.len());
     let Some(&first) = order.first() else {
-        return Evaluation {
-            fitness: 0.0,
-            trials,
-        };
+        return Evaluation::of_trials(trials);
     };
     controllers.iter_mut().for_each(|c| c.reset());
     let mut single = Single::new(config, key, first, Phase::One);

@@ -93,9 +93,9 @@ pub struct Evaluation {
 }
 
 impl Evaluation {
-    /// An evaluation of these trials: F is the mean of their scores (MODEL 5.6).
+    /// An evaluation of these trials: F is the mean of their scores (MODEL 5.6), 0 for none.
     pub fn of_trials(trials: Vec<TrialRecord>) -> Evaluation {
-        let fitness = trials.iter().map(|t| t.score.f).sum::<f64>() / trials.len() as f64;
+        let fitness = trials.iter().map(|t| t.score.f).sum::<f64>() / trials.len().max(1) as f64;
         Evaluation { fitness, trials }
     }
 
