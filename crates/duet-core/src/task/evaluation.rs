@@ -62,13 +62,9 @@ impl ScRule {
         env: Environment,
     ) -> Self {
         let category = env.rotation() == Rotation::Anticlockwise;
-        let source = if oracle_trial {
-            ScSource::Oracle
-        } else {
-            network_source
-        };
-        match (intervention.clamp_sc, source) {
+        match (intervention.clamp_sc, network_source) {
             (Some(clamp), _) => ScRule::Held(clamp),
+            (None, _) if oracle_trial => ScRule::Held(category),
             (None, ScSource::Oracle) => ScRule::Held(category),
             (None, ScSource::OraclePhase2) => ScRule::CategoryInPhaseTwo(category),
             (None, ScSource::Network) => ScRule::Network,
