@@ -416,12 +416,10 @@ impl<'s, L: Lanes> Engine<'s, L> {
         results
     }
 
+    /// The lanes with a job.
     fn active(&self) -> u32 {
-        let mut bits = 0;
-        for (k, s) in self.slots.iter().enumerate() {
-            bits |= (s.is_some() as u32) << k;
-        }
-        bits
+        let lanes = self.slots.iter().enumerate();
+        lanes.fold(0, |bits, (k, s)| bits | (s.is_some() as u32) << k)
     }
 
     /// Lane `k` takes the next job with trials, if any is left.
