@@ -12,6 +12,7 @@ use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 /// runs inside a vector copy (ARCHITECTURE.md).
 pub trait Lanes:
     Copy
+    + Default
     + std::fmt::Debug
     + 'static
     + Add<Output = Self>
@@ -24,6 +25,7 @@ pub trait Lanes:
     /// All lanes set.
     const FULL: u32 = (1u32 << Self::WIDTH) - 1;
     type Mask: Copy
+        + Default
         + std::fmt::Debug
         + BitAnd<Output = Self::Mask>
         + BitOr<Output = Self::Mask>
@@ -274,6 +276,22 @@ macro_rules! register_lanes {
         #[doc = concat!($width, " lanes' mask as the comparisons leave it: all-ones or all-zeros lanes of a register, or a mask register's bits.")]
         #[derive(Clone, Copy, Debug)]
         pub struct $mask($m);
+
+        /// Every lane 0.
+        impl Default for $name {
+            #[inline(always)]
+            fn default() -> Self {
+                Self::splat(0.0)
+            }
+        }
+
+        /// No lane set.
+        impl Default for $mask {
+            #[inline(always)]
+            fn default() -> Self {
+                <$name as Lanes>::every(false)
+            }
+        }
 
         #[cfg(test)]
         impl $name {
@@ -536,6 +554,18 @@ mod portable {
     /// One flag per lane.
     #[derive(Clone, Copy, Debug)]
     pub struct PlainMask<const N: usize>([bool; N]);
+
+    impl<const N: usize> Default for Plain<N> {
+        fn default() -> Self {
+            Self([0.0; N])
+        }
+    }
+
+    impl<const N: usize> Default for PlainMask<N> {
+        fn default() -> Self {
+            Self([false; N])
+        }
+    }
 
     macro_rules! lane_op {
         ($type:ident, $trait:ident, $method:ident, $op:tt) => {

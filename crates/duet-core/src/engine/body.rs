@@ -37,7 +37,7 @@ impl Fixed {
 }
 
 /// How a robot presses on the bar this cycle, in the lanes where `on`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Press<L: Lanes> {
     pub on: L::Mask,
     pub torque_sign: L,
@@ -47,17 +47,6 @@ pub(super) struct Press<L: Lanes> {
 }
 
 impl<L: Lanes> Press<L> {
-    fn none() -> Self {
-        let zero = L::splat(0.0);
-        Self {
-            on: L::every(false),
-            torque_sign: zero,
-            normal_push: zero,
-            along: zero,
-            lever: zero,
-        }
-    }
-
     #[inline(always)]
     fn select(m: L::Mask, a: Self, b: Self) -> Self {
         Self {
@@ -301,7 +290,7 @@ impl<L: Lanes> Body<L> {
             axis: [L::splat(1.0), zero],
             phase_two: L::every(false),
             speakers: [L::every(false); 2],
-            pressed: [Press::none(); 2],
+            pressed: [Press::default(); 2],
             rotation: zero,
             colours: [zero; 2],
         }

@@ -25,7 +25,7 @@ pub(super) struct Mc<L: Lanes> {
 }
 
 /// MM's parameters and what it fires at rest (see `ReactiveParams::at_rest`).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Mm<L: Lanes> {
     weights: [[L; 2]; INPUTS],
     /// The sensed inputs' (all but Sc) bias, gain and firing at 0.
@@ -127,18 +127,6 @@ impl<L: Lanes> Mc<L> {
 }
 
 impl<L: Lanes> Mm<L> {
-    pub fn new() -> Self {
-        let zero = L::splat(0.0);
-        Self {
-            weights: [[zero; 2]; INPUTS],
-            bias: [zero; INPUTS - 1],
-            gain: [zero; INPUTS - 1],
-            at_zero: [zero; INPUTS - 1],
-            sc_change: [zero; 2],
-            base: [zero; 2],
-        }
-    }
-
     #[inline(always)]
     pub fn install(&mut self, k: usize, d: &Decoded) {
         let (at_zero, sc_at_one, base) = d.mm.at_rest();
@@ -208,7 +196,7 @@ mod tests {
     }
 
     fn mm(p: ReactiveParams) -> Mm<f64> {
-        let mut mm = Mm::new();
+        let mut mm = Mm::default();
         let d = Decoded {
             mc: CtrnnParams::default(),
             mm: p,

@@ -314,10 +314,10 @@ impl<'s, L: Lanes> Engine<'s, L> {
         Self {
             s,
             mc: Mc::new(),
-            mm: Mm::new(),
+            mm: Mm::default(),
             body: Body::new(),
-            rules: Rules::new(),
-            scores: Scores::new(),
+            rules: Rules::default(),
+            scores: Scores::default(),
             streams: LaneStreams::new(),
             slots: vec![None; L::WIDTH],
             deaf: [0; 2],

@@ -11,7 +11,7 @@ use crate::task::fitness::{FitnessParams, TrialScorer};
 use crate::task::trial::{Outcome, TrialRules, TrialState};
 
 /// What each lane's trial has done so far (`TrialState`), counts as exact f64.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Rules<L: Lanes> {
     pub cycle: L,
     pub start_lower: [L::Mask; 2],
@@ -49,20 +49,6 @@ fn xor<
 }
 
 impl<L: Lanes> Rules<L> {
-    pub fn new() -> Self {
-        let zero = L::splat(0.0);
-        let none = L::every(false);
-        Self {
-            cycle: zero,
-            start_lower: [none; 2],
-            zone_stay: [zero; 2],
-            zone_done: [none; 2],
-            west: [none; 2],
-            east: [none; 2],
-            phase_two_start: zero,
-        }
-    }
-
     /// Lane `k` begins a trial in phase 1 with the robots starting on `sides`.
     #[inline(always)]
     pub fn begin(&mut self, k: usize, sides: [Side; 2]) {
@@ -185,7 +171,7 @@ fn touching<L: Lanes>(f: &Fixed, body: &Body<L>, i: usize) -> (L::Mask, L::Mask)
 }
 
 /// The fitness accumulators of each lane's trial (`TrialScorer`), counts as exact f64.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Scores<L: Lanes> {
     zone_d0: [L; 2],
     zone_dmin: [L; 2],
@@ -205,28 +191,6 @@ pub(super) struct Scores<L: Lanes> {
 }
 
 impl<L: Lanes> Scores<L> {
-    pub fn new() -> Self {
-        let zero = L::splat(0.0);
-        let none = L::every(false);
-        Self {
-            zone_d0: [zero; 2],
-            zone_dmin: [zero; 2],
-            longest_stay: [zero; 2],
-            phase_two_d0: [zero; 2],
-            phase_two_dmin: [zero; 2],
-            reached_goal: [none; 2],
-            widest: zero,
-            beyond: none,
-            beyond_g0: [zero; 2],
-            beyond_gmin: [zero; 2],
-            phase_two_cycles: zero,
-            sc_correct: [zero; 2],
-            sc_unbroken: [zero; 2],
-            press_stay: [zero; 2],
-            longest_press: [zero; 2],
-        }
-    }
-
     /// Lane `k` begins scoring a trial in phase 1.
     #[inline(always)]
     pub fn begin(&mut self, k: usize, zone_d0: [f64; 2]) {
@@ -491,7 +455,7 @@ mod tests {
             let mut body = Body::<f64>::new();
             body.x[0] = x;
             body.y[0] = y;
-            let mut rules = Rules::<f64>::new();
+            let mut rules = Rules::<f64>::default();
             rules.begin(0, [start; 2]);
             Scores::goal(&p, &body, &rules, 0)
         };

@@ -57,8 +57,8 @@ impl Single {
             trial_index: 0,
             environment,
             body: Body::new(),
-            rules: Rules::new(),
-            scores: Scores::new(),
+            rules: Rules::default(),
+            scores: Scores::default(),
             streams: LaneStreams::new(),
             outcome: None,
         };
@@ -426,7 +426,7 @@ pub(crate) struct Brains {
 impl Brains {
     pub fn new(config: &Config, genes: &Genotype) -> Self {
         let d = decode(genes, &config.controller);
-        let (mut mc, mut mm) = (super::brain::Mc::new(), super::brain::Mm::new());
+        let (mut mc, mut mm) = (super::brain::Mc::new(), super::brain::Mm::default());
         mc.install(0, &d, config.trial.dt);
         mm.install(0, &d);
         let max_speed = config.robot.max_wheel_speed;
