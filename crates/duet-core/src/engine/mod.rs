@@ -222,7 +222,7 @@ impl LaneKernel for Batch<'_, '_> {
     type Output = Vec<(usize, Evaluation)>;
     #[inline(always)]
     fn run<L: Lanes>(&self) -> Vec<(usize, Evaluation)> {
-        Engine::<L>::new(self.setup).run(self.jobs, self.next)
+        Engine::<L>::new(self.setup).run(self.jobs, self.next, &mut Unobserved)
     }
 }
 
@@ -386,12 +386,7 @@ impl<'s, L: Lanes> Engine<'s, L> {
     }
 
     #[inline(always)]
-    fn run(self, jobs: &[Job], next: &AtomicUsize) -> Vec<(usize, Evaluation)> {
-        self.run_observed(jobs, next, &mut Unobserved)
-    }
-
-    #[inline(always)]
-    fn run_observed<O: Observer<L>>(
+    fn run<O: Observer<L>>(
         mut self,
         jobs: &[Job],
         next: &AtomicUsize,
@@ -550,7 +545,7 @@ mod tests {
     impl LaneKernel for At<'_> {
         type Output = Vec<Evaluation>;
         fn run<L: Lanes>(&self) -> Vec<Evaluation> {
-            let done = Engine::<L>::new(self.0).run(self.1, &AtomicUsize::new(0));
+            let done = Engine::<L>::new(self.0).run(self.1, &AtomicUsize::new(0), &mut Unobserved);
             in_job_order(self.1.len(), vec![done])
         }
     }

@@ -408,7 +408,7 @@ pub fn trace_sequence(
         trial: 0,
         environment: Environment::E10,
     };
-    let done = Engine::<f64>::new(&setup).run_observed(&jobs, &AtomicUsize::new(0), &mut tracer);
+    let done = Engine::<f64>::new(&setup).run(&jobs, &AtomicUsize::new(0), &mut tracer);
     let evaluation = in_job_order(1, vec![done]).pop().expect("one evaluation");
     (evaluation, tracer.trace)
 }
