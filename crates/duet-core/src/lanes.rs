@@ -1,94 +1,58 @@
 //! Vectors of f64 lanes with the IEEE operations of scalar f64, so that a formula written once
-//! for [`Lane`] (or, with comparisons and selection, [`Masked`]) gives the same bits on one value
-//! or on two ([`F64x2`]), four ([`F64x4`]) or eight ([`F64x8`], AVX-512) at once.
+//! for [`Lanes`] gives the same bits on one value or on two ([`F64x2`]), four ([`F64x4`]) or
+//! eight ([`F64x8`], AVX-512) at once.
 
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
-/// What a formula shared by scalars and vector lanes needs.
-pub trait Lane: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
-    fn splat(x: f64) -> Self;
-}
-
-impl Lane for f64 {
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        x
-    }
-}
-
-/// Branch-free formulas: what was `if c { a } else { b }` on a scalar becomes
-/// `select(c, a, b)` lane by lane, each lane computing both sides with the scalar's operations.
-pub trait Masked: Lane + Div<Output = Self> + Neg<Output = Self> {
+/// The lanes of the evaluation engine: each lane an independent evaluation, every operation
+/// the scalar's IEEE operation lane by lane. Branch-free formulas: what was
+/// `if c { a } else { b }` on a scalar becomes `select(c, a, b)` lane by lane, each lane
+/// computing both sides with the scalar's operations. Lanes are read and written through
+/// slices of `WIDTH` values, and masks through bit sets (lane i at bit i), so that no closure
+/// runs inside a vector copy (ARCHITECTURE.md).
+pub trait Lanes:
+    Copy
+    + Default
+    + std::fmt::Debug
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    const WIDTH: usize;
+    /// All lanes set.
+    const FULL: u32 = (1u32 << Self::WIDTH) - 1;
     type Mask: Copy
+        + Default
         + std::fmt::Debug
         + BitAnd<Output = Self::Mask>
         + BitOr<Output = Self::Mask>
         + Not<Output = Self::Mask>;
+    fn splat(x: f64) -> Self;
     /// Every lane `value`.
     fn every(value: bool) -> Self::Mask;
     /// Whether any lane is set.
-    fn any(mask: Self::Mask) -> bool;
+    #[inline(always)]
+    fn any(mask: Self::Mask) -> bool {
+        Self::bits(mask) != 0
+    }
     fn lt(self, o: Self) -> Self::Mask;
     fn le(self, o: Self) -> Self::Mask;
-    fn gt(self, o: Self) -> Self::Mask;
-    fn ge(self, o: Self) -> Self::Mask;
+    /// `o < self`, which is `self > o` for every pair, NaN included.
+    #[inline(always)]
+    fn gt(self, o: Self) -> Self::Mask {
+        o.lt(self)
+    }
+    /// `o <= self`, which is `self >= o` for every pair, NaN included.
+    #[inline(always)]
+    fn ge(self, o: Self) -> Self::Mask {
+        o.le(self)
+    }
     fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
     fn abs(self) -> Self;
     fn sqrt(self) -> Self;
-}
-
-impl Masked for f64 {
-    type Mask = bool;
-    #[inline(always)]
-    fn every(value: bool) -> bool {
-        value
-    }
-    #[inline(always)]
-    fn any(mask: bool) -> bool {
-        mask
-    }
-    #[inline(always)]
-    fn lt(self, o: Self) -> bool {
-        self < o
-    }
-    #[inline(always)]
-    fn le(self, o: Self) -> bool {
-        self <= o
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> bool {
-        self > o
-    }
-    #[inline(always)]
-    fn ge(self, o: Self) -> bool {
-        self >= o
-    }
-    #[inline(always)]
-    fn select(mask: bool, yes: Self, no: Self) -> Self {
-        if mask {
-            yes
-        } else {
-            no
-        }
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        f64::abs(self)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        f64::sqrt(self)
-    }
-}
-
-/// The lanes of the evaluation engine: each lane an independent evaluation, every operation
-/// the scalar's IEEE operation lane by lane. Lanes are read and written through slices of
-/// `WIDTH` values, and masks through bit sets (lane i at bit i), so that no closure runs
-/// inside a vector copy (ARCHITECTURE.md).
-pub trait Lanes: Masked + std::fmt::Debug + 'static {
-    const WIDTH: usize;
-    /// All lanes set.
-    const FULL: u32 = (1u32 << Self::WIDTH) - 1;
     /// The first `WIDTH` values of `src`.
     fn load(src: &[f64]) -> Self;
     /// Writes the lanes into the first `WIDTH` places of `dst`.
@@ -111,14 +75,6 @@ pub trait Lanes: Masked + std::fmt::Debug + 'static {
     fn bits(mask: Self::Mask) -> u32;
     fn from_bits(bits: u32) -> Self::Mask;
     fn eq(self, o: Self) -> Self::Mask;
-    /// The crate's exponential ([`crate::exp::exp`]) of each lane, same bits.
-    fn exp(self) -> Self;
-    /// 1 / (1 + e^-x), lane by lane as the scalar sigmoid computes it.
-    #[inline(always)]
-    fn sigmoid(self) -> Self {
-        let one = Self::splat(1.0);
-        one / (one + (-self).exp())
-    }
     /// 64-bit words lane by lane, for the random streams.
     type Words: Copy + std::fmt::Debug;
     fn load_words(src: &[u64]) -> Self::Words;
@@ -128,9 +84,35 @@ pub trait Lanes: Masked + std::fmt::Debug + 'static {
     fn or_words(a: Self::Words, b: Self::Words) -> Self::Words;
     fn shl_words<const N: i32>(a: Self::Words) -> Self::Words;
     fn shr_words<const N: i32>(a: Self::Words) -> Self::Words;
-    fn select_words(mask: Self::Mask, yes: Self::Words, no: Self::Words) -> Self::Words;
-    /// The top 53 bits of each word as a number in [0, 1): `(w >> 11) as f64 * 2^-53`.
-    fn unit_interval(w: Self::Words) -> Self;
+    fn and_words(a: Self::Words, b: Self::Words) -> Self::Words;
+    /// [`Lanes::select`] of words, through the lanes whose bits they are.
+    #[inline(always)]
+    fn select_words(mask: Self::Mask, yes: Self::Words, no: Self::Words) -> Self::Words {
+        Self::select(mask, Self::from_words(yes), Self::from_words(no)).to_words()
+    }
+    /// Every word `x`.
+    #[inline(always)]
+    fn splat_words(x: u64) -> Self::Words {
+        Self::load_words(&[x; 8])
+    }
+    /// The bits of each lane as a word.
+    fn to_words(self) -> Self::Words;
+    /// The lanes whose bits are the words.
+    fn from_words(w: Self::Words) -> Self;
+    /// The top 53 bits of each word as a number in [0, 1): `(w >> 11) as f64 * 2^-53`, from
+    /// the word's two halves, each made exact as a double by the 2^52 trick (the vector units
+    /// of x86-64 before AVX-512 cannot convert 64-bit integers): the high 21 bits times 2^32
+    /// plus the low 32 bits is the 53-bit integer exactly.
+    #[inline(always)]
+    fn unit_interval(w: Self::Words) -> Self {
+        let n = Self::shr_words::<11>(w);
+        let magic = Self::splat_words(0x4330_0000_0000_0000);
+        let two_52 = Self::splat(4_503_599_627_370_496.0);
+        let hi = Self::from_words(Self::or_words(Self::shr_words::<32>(n), magic)) - two_52;
+        let low = Self::and_words(n, Self::splat_words(0xffff_ffff));
+        let lo = Self::from_words(Self::or_words(low, magic)) - two_52;
+        (hi * Self::splat(4_294_967_296.0) + lo) * Self::splat(1.0 / (1u64 << 53) as f64)
+    }
     /// `if mask { yes } else { no }` for masks given as bit sets.
     #[inline(always)]
     fn pick(bits: u32, yes: Self, no: Self) -> Self {
@@ -154,6 +136,39 @@ pub trait LaneKernel {
 
 impl Lanes for f64 {
     const WIDTH: usize = 1;
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn every(value: bool) -> bool {
+        value
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> bool {
+        self <= o
+    }
+    #[inline(always)]
+    fn select(mask: bool, yes: Self, no: Self) -> Self {
+        if mask {
+            yes
+        } else {
+            no
+        }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
     #[inline(always)]
     fn load(src: &[f64]) -> Self {
         src[0]
@@ -177,10 +192,6 @@ impl Lanes for f64 {
     #[inline(always)]
     fn eq(self, o: Self) -> bool {
         self == o
-    }
-    #[inline(always)]
-    fn exp(self) -> Self {
-        crate::exp::exp(self)
     }
     type Words = u64;
     #[inline(always)]
@@ -212,40 +223,21 @@ impl Lanes for f64 {
         a >> N
     }
     #[inline(always)]
-    fn select_words(mask: bool, yes: u64, no: u64) -> u64 {
-        if mask {
-            yes
-        } else {
-            no
-        }
+    fn and_words(a: u64, b: u64) -> u64 {
+        a & b
+    }
+    #[inline(always)]
+    fn to_words(self) -> u64 {
+        self.to_bits()
+    }
+    #[inline(always)]
+    fn from_words(w: u64) -> f64 {
+        f64::from_bits(w)
     }
     #[inline(always)]
     fn unit_interval(w: u64) -> f64 {
         (w >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
-}
-
-/// `(w >> 11) as f64 * 2^-53` from a word's two halves, each made exact as a double by the
-/// 2^52 trick (the vector units of x86-64 before AVX-512 cannot convert 64-bit integers):
-/// the high 21 bits times 2^32 plus the low 32 bits is the 53-bit integer exactly.
-#[cfg(target_arch = "x86_64")]
-macro_rules! unit_interval_from_halves {
-    ($w:expr, $srli:ident, $and:ident, $or:ident, $set1:ident, $cast:ident, $sub:ident, $mul:ident, $add:ident, $set1pd:ident) => {{
-        let n = $srli::<11>($w);
-        let magic = $set1(0x4330_0000_0000_0000);
-        let hi = $sub(
-            $cast($or($srli::<32>(n), magic)),
-            $set1pd(4_503_599_627_370_496.0),
-        );
-        let lo = $sub(
-            $cast($or($and(n, $set1(0xffff_ffff)), magic)),
-            $set1pd(4_503_599_627_370_496.0),
-        );
-        $mul(
-            $add($mul(hi, $set1pd(4_294_967_296.0)), lo),
-            $set1pd(1.0 / (1u64 << 53) as f64),
-        )
-    }};
 }
 
 #[cfg(not(target_arch = "x86_64"))]
@@ -262,27 +254,44 @@ pub use avx512::F64x8;
 pub use portable::Plain;
 
 /// One x86 register of f64 lanes and its mask, made from that register's intrinsics: the
-/// SSE2 and the AVX lane types are this one definition with their own instructions.
+/// SSE2, AVX and AVX-512 lane types are this one definition with their own instructions.
 #[cfg(target_arch = "x86_64")]
 macro_rules! register_lanes {
     (
-        $name:ident, $mask:ident, $width:literal, $pd:ty, $si:ty;
+        $name:ident, $mask:ident, $width:literal, $pd:ty, $si:ty, $m:ty;
         $set1_pd:ident, $loadu_pd:ident, $storeu_pd:ident, $add_pd:ident, $sub_pd:ident,
-        $mul_pd:ident, $div_pd:ident, $and_pd:ident, $or_pd:ident, $xor_pd:ident,
-        $andnot_pd:ident, $sqrt_pd:ident, $movemask_pd:ident, $set1_epi64x:ident,
-        $castsi_pd:ident, $castpd_si:ident, $loadu_si:ident, $storeu_si:ident,
-        $add_epi64:ident, $xor_si:ident, $or_si:ident, $and_si:ident, $slli_epi64:ident,
+        $mul_pd:ident, $div_pd:ident, $xor_pd:ident, $andnot_pd:ident, $sqrt_pd:ident,
+        $castsi_pd:ident, $castpd_si:ident, $loadu_si:ident, $storeu_si:ident, $slli_epi64:ident,
         $srli_epi64:ident;
-        lt = $lt:path, le = $le:path, gt = $gt:path, ge = $ge:path, eq = $eq:path,
-        blend = $blend:path, exp = $exp:path, from_lanes = |$lane:ident| $from_lanes:expr
+        compare = [$($compare:ident = $compare_op:path),*],
+        words = [$($word:ident = $word_op:ident),*],
+        blend = $blend:path, and = $and:ident, or = $or:ident, xor = $xor:ident,
+        all = $all:expr, every = |$v:ident| $every:expr, bits = $bits:path,
+        from_bits = |$b:ident| $from_bits:expr
     ) => {
         #[doc = concat!($width, " f64 in one register.")]
         #[derive(Clone, Copy, Debug)]
         pub struct $name($pd);
 
-        #[doc = concat!($width, " lanes of all-ones or all-zeros bits, as the comparisons leave them.")]
+        #[doc = concat!($width, " lanes' mask as the comparisons leave it: all-ones or all-zeros lanes of a register, or a mask register's bits.")]
         #[derive(Clone, Copy, Debug)]
-        pub struct $mask($pd);
+        pub struct $mask($m);
+
+        /// Every lane 0.
+        impl Default for $name {
+            #[inline(always)]
+            fn default() -> Self {
+                Self::splat(0.0)
+            }
+        }
+
+        /// No lane set.
+        impl Default for $mask {
+            #[inline(always)]
+            fn default() -> Self {
+                <$name as Lanes>::every(false)
+            }
+        }
 
         #[cfg(test)]
         impl $name {
@@ -299,19 +308,12 @@ macro_rules! register_lanes {
             }
         }
 
-        impl Lane for $name {
-            #[inline(always)]
-            fn splat(x: f64) -> Self {
-                Self(unsafe { $set1_pd(x) })
-            }
-        }
-
         binary!($name, Add, add, $add_pd);
         binary!($name, Sub, sub, $sub_pd);
         binary!($name, Mul, mul, $mul_pd);
         binary!($name, Div, div, $div_pd);
-        binary!($mask, BitAnd, bitand, $and_pd);
-        binary!($mask, BitOr, bitor, $or_pd);
+        binary!($mask, BitAnd, bitand, $and);
+        binary!($mask, BitOr, bitor, $or);
 
         impl Neg for $name {
             type Output = Self;
@@ -325,37 +327,24 @@ macro_rules! register_lanes {
             type Output = Self;
             #[inline(always)]
             fn not(self) -> Self {
-                Self(unsafe { $xor_pd(self.0, $castsi_pd($set1_epi64x(-1))) })
+                Self(unsafe { $xor(self.0, $all) })
             }
         }
 
-        impl Masked for $name {
+        impl Lanes for $name {
+            const WIDTH: usize = $width;
             type Mask = $mask;
             #[inline(always)]
-            fn every(value: bool) -> $mask {
-                $mask(unsafe { $castsi_pd($set1_epi64x(-(value as i64))) })
-            }
-            #[inline(always)]
-            fn any(mask: $mask) -> bool {
-                unsafe { $movemask_pd(mask.0) != 0 }
+            fn every($v: bool) -> $mask {
+                $mask(unsafe { $every })
             }
             // the ordered, quiet predicates: false when either side is NaN, as Rust's operators
-            #[inline(always)]
-            fn lt(self, o: Self) -> $mask {
-                $mask(unsafe { $lt(self.0, o.0) })
-            }
-            #[inline(always)]
-            fn le(self, o: Self) -> $mask {
-                $mask(unsafe { $le(self.0, o.0) })
-            }
-            #[inline(always)]
-            fn gt(self, o: Self) -> $mask {
-                $mask(unsafe { $gt(self.0, o.0) })
-            }
-            #[inline(always)]
-            fn ge(self, o: Self) -> $mask {
-                $mask(unsafe { $ge(self.0, o.0) })
-            }
+            $(
+                #[inline(always)]
+                fn $compare(self, o: Self) -> $mask {
+                    $mask(unsafe { $compare_op(self.0, o.0) })
+                }
+            )*
             #[inline(always)]
             fn select(mask: $mask, yes: Self, no: Self) -> Self {
                 Self(unsafe { $blend(no.0, yes.0, mask.0) })
@@ -368,10 +357,10 @@ macro_rules! register_lanes {
             fn sqrt(self) -> Self {
                 Self(unsafe { $sqrt_pd(self.0) })
             }
-        }
-
-        impl Lanes for $name {
-            const WIDTH: usize = $width;
+            #[inline(always)]
+            fn splat(x: f64) -> Self {
+                Self(unsafe { $set1_pd(x) })
+            }
             #[inline(always)]
             fn load(src: &[f64]) -> Self {
                 let src = &src[..$width];
@@ -384,20 +373,11 @@ macro_rules! register_lanes {
             }
             #[inline(always)]
             fn bits(mask: $mask) -> u32 {
-                unsafe { $movemask_pd(mask.0) as u32 }
+                unsafe { $bits(mask.0) as u32 }
             }
             #[inline(always)]
-            fn from_bits(bits: u32) -> $mask {
-                let $lane = |k: u32| -(((bits >> k) & 1) as i64);
-                $mask(unsafe { $castsi_pd($from_lanes) })
-            }
-            #[inline(always)]
-            fn eq(self, o: Self) -> $mask {
-                $mask(unsafe { $eq(self.0, o.0) })
-            }
-            #[inline(always)]
-            fn exp(self) -> Self {
-                Self(unsafe { $exp(self.0) })
+            fn from_bits($b: u32) -> $mask {
+                $mask(unsafe { $from_bits })
             }
             type Words = $si;
             #[inline(always)]
@@ -410,18 +390,12 @@ macro_rules! register_lanes {
                 let dst = &mut dst[..$width];
                 unsafe { $storeu_si(dst.as_mut_ptr().cast(), w) }
             }
-            #[inline(always)]
-            fn add_words(a: $si, b: $si) -> $si {
-                unsafe { $add_epi64(a, b) }
-            }
-            #[inline(always)]
-            fn xor_words(a: $si, b: $si) -> $si {
-                unsafe { $xor_si(a, b) }
-            }
-            #[inline(always)]
-            fn or_words(a: $si, b: $si) -> $si {
-                unsafe { $or_si(a, b) }
-            }
+            $(
+                #[inline(always)]
+                fn $word(a: $si, b: $si) -> $si {
+                    unsafe { $word_op(a, b) }
+                }
+            )*
             #[inline(always)]
             fn shl_words<const N: i32>(a: $si) -> $si {
                 unsafe { $slli_epi64::<N>(a) }
@@ -431,17 +405,12 @@ macro_rules! register_lanes {
                 unsafe { $srli_epi64::<N>(a) }
             }
             #[inline(always)]
-            fn select_words(mask: $mask, yes: $si, no: $si) -> $si {
-                unsafe { $castpd_si($blend($castsi_pd(no), $castsi_pd(yes), mask.0)) }
+            fn to_words(self) -> $si {
+                unsafe { $castpd_si(self.0) }
             }
             #[inline(always)]
-            fn unit_interval(w: $si) -> Self {
-                Self(unsafe {
-                    unit_interval_from_halves!(
-                        w, $srli_epi64, $and_si, $or_si, $set1_epi64x, $castsi_pd, $sub_pd, $mul_pd,
-                        $add_pd, $set1_pd
-                    )
-                })
+            fn from_words(w: $si) -> Self {
+                Self(unsafe { $castsi_pd(w) })
             }
         }
     };
@@ -461,9 +430,16 @@ macro_rules! binary {
     };
 }
 
+/// Lane `k` of the mask of the bit set `bits`: a word of all-ones or all-zeros bits.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn lane_word(bits: u32, k: u32) -> i64 {
+    -(((bits >> k) & 1) as i64)
+}
+
 #[cfg(target_arch = "x86_64")]
 mod sse2 {
-    use super::{Lane, Lanes, Masked};
+    use super::{lane_word, Lanes};
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -476,20 +452,23 @@ mod sse2 {
     }
 
     register_lanes!(
-        F64x2, Mask2, 2, __m128d, __m128i;
+        F64x2, Mask2, 2, __m128d, __m128i, __m128d;
         _mm_set1_pd, _mm_loadu_pd, _mm_storeu_pd, _mm_add_pd, _mm_sub_pd, _mm_mul_pd, _mm_div_pd,
-        _mm_and_pd, _mm_or_pd, _mm_xor_pd, _mm_andnot_pd, _mm_sqrt_pd, _mm_movemask_pd,
-        _mm_set1_epi64x, _mm_castsi128_pd, _mm_castpd_si128, _mm_loadu_si128, _mm_storeu_si128,
-        _mm_add_epi64, _mm_xor_si128, _mm_or_si128, _mm_and_si128, _mm_slli_epi64, _mm_srli_epi64;
-        lt = _mm_cmplt_pd, le = _mm_cmple_pd, gt = _mm_cmpgt_pd, ge = _mm_cmpge_pd, eq = _mm_cmpeq_pd,
-        blend = blend, exp = crate::exp::sse2::exp_pair_checked,
-        from_lanes = |lane| _mm_set_epi64x(lane(1), lane(0))
+        _mm_xor_pd, _mm_andnot_pd, _mm_sqrt_pd, _mm_castsi128_pd, _mm_castpd_si128,
+        _mm_loadu_si128, _mm_storeu_si128, _mm_slli_epi64, _mm_srli_epi64;
+        compare = [lt = _mm_cmplt_pd, le = _mm_cmple_pd, eq = _mm_cmpeq_pd],
+        words = [add_words = _mm_add_epi64, xor_words = _mm_xor_si128, or_words = _mm_or_si128,
+            and_words = _mm_and_si128],
+        blend = blend, and = _mm_and_pd, or = _mm_or_pd, xor = _mm_xor_pd,
+        all = _mm_castsi128_pd(_mm_set1_epi64x(-1)),
+        every = |v| _mm_castsi128_pd(_mm_set1_epi64x(-(v as i64))), bits = _mm_movemask_pd,
+        from_bits = |b| _mm_castsi128_pd(_mm_set_epi64x(lane_word(b, 1), lane_word(b, 0)))
     );
 }
 
 #[cfg(target_arch = "x86_64")]
 mod avx {
-    use super::{Lane, Lanes, Masked};
+    use super::{lane_word, Lanes};
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -498,23 +477,28 @@ mod avx {
     // that ask first. Everything here is inlined into that code, which is compiled for AVX.
 
     register_lanes!(
-        F64x4, Mask4, 4, __m256d, __m256i;
+        F64x4, Mask4, 4, __m256d, __m256i, __m256d;
         _mm256_set1_pd, _mm256_loadu_pd, _mm256_storeu_pd, _mm256_add_pd, _mm256_sub_pd,
-        _mm256_mul_pd, _mm256_div_pd, _mm256_and_pd, _mm256_or_pd, _mm256_xor_pd, _mm256_andnot_pd,
-        _mm256_sqrt_pd, _mm256_movemask_pd, _mm256_set1_epi64x, _mm256_castsi256_pd,
-        _mm256_castpd_si256, _mm256_loadu_si256, _mm256_storeu_si256, _mm256_add_epi64,
-        _mm256_xor_si256, _mm256_or_si256, _mm256_and_si256, _mm256_slli_epi64, _mm256_srli_epi64;
-        lt = _mm256_cmp_pd::<_CMP_LT_OQ>, le = _mm256_cmp_pd::<_CMP_LE_OQ>,
-        gt = _mm256_cmp_pd::<_CMP_GT_OQ>, ge = _mm256_cmp_pd::<_CMP_GE_OQ>,
-        eq = _mm256_cmp_pd::<_CMP_EQ_OQ>, blend = _mm256_blendv_pd,
-        exp = crate::exp::avx2::exp_quad_checked,
-        from_lanes = |lane| _mm256_set_epi64x(lane(3), lane(2), lane(1), lane(0))
+        _mm256_mul_pd, _mm256_div_pd, _mm256_xor_pd, _mm256_andnot_pd, _mm256_sqrt_pd,
+        _mm256_castsi256_pd, _mm256_castpd_si256, _mm256_loadu_si256, _mm256_storeu_si256,
+        _mm256_slli_epi64, _mm256_srli_epi64;
+        compare = [lt = _mm256_cmp_pd::<_CMP_LT_OQ>, le = _mm256_cmp_pd::<_CMP_LE_OQ>,
+            eq = _mm256_cmp_pd::<_CMP_EQ_OQ>],
+        words = [add_words = _mm256_add_epi64, xor_words = _mm256_xor_si256,
+            or_words = _mm256_or_si256, and_words = _mm256_and_si256],
+        blend = _mm256_blendv_pd, and = _mm256_and_pd, or = _mm256_or_pd, xor = _mm256_xor_pd,
+        all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)),
+        every = |v| _mm256_castsi256_pd(_mm256_set1_epi64x(-(v as i64))), bits = _mm256_movemask_pd,
+        from_bits = |b| {
+            let lane = |k| lane_word(b, k);
+            _mm256_castsi256_pd(_mm256_set_epi64x(lane(3), lane(2), lane(1), lane(0)))
+        }
     );
 }
 
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
-    use super::{Lane, Lanes, Masked};
+    use super::Lanes;
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -522,198 +506,43 @@ mod avx512 {
     // `crate::cpu::avx512_available` said yes: the AVX-512 copy of the evaluation loop, and
     // tests that ask first. Everything here is inlined into that code, which is compiled for it.
 
-    /// Eight f64 in one AVX-512 register.
-    #[derive(Clone, Copy, Debug)]
-    pub struct F64x8(__m512d);
-
-    /// Eight lanes as the bits of a mask register, lane i at bit i.
-    #[derive(Clone, Copy, Debug)]
-    pub struct Mask8(__mmask8);
-
-    #[cfg(test)]
-    impl F64x8 {
-        pub fn new(lanes: [f64; 8]) -> Self {
-            Self(unsafe { _mm512_loadu_pd(lanes.as_ptr()) })
-        }
-
-        pub fn lanes(self) -> [f64; 8] {
-            let mut out = [0.0; 8];
-            unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) };
-            out
-        }
+    /// `if mask { yes } else { no }` lane by lane, in the argument order of AVX's `blendv`.
+    #[inline(always)]
+    unsafe fn blend(no: __m512d, yes: __m512d, mask: __mmask8) -> __m512d {
+        _mm512_mask_blend_pd(mask, no, yes)
     }
 
-    impl Lane for F64x8 {
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            Self(unsafe { _mm512_set1_pd(x) })
-        }
+    /// Shifts by a count in a register: the immediate forms take their count as a u32.
+    #[inline(always)]
+    unsafe fn sll<const N: i32>(a: __m512i) -> __m512i {
+        _mm512_sll_epi64(a, _mm_cvtsi32_si128(N))
     }
 
-    binary!(F64x8, Add, add, _mm512_add_pd);
-    binary!(F64x8, Sub, sub, _mm512_sub_pd);
-    binary!(F64x8, Mul, mul, _mm512_mul_pd);
-    binary!(F64x8, Div, div, _mm512_div_pd);
-
-    impl BitAnd for Mask8 {
-        type Output = Self;
-        #[inline(always)]
-        fn bitand(self, o: Self) -> Self {
-            Self(self.0 & o.0)
-        }
+    #[inline(always)]
+    unsafe fn srl<const N: i32>(a: __m512i) -> __m512i {
+        _mm512_srl_epi64(a, _mm_cvtsi32_si128(N))
     }
 
-    impl BitOr for Mask8 {
-        type Output = Self;
-        #[inline(always)]
-        fn bitor(self, o: Self) -> Self {
-            Self(self.0 | o.0)
-        }
-    }
-
-    impl Not for Mask8 {
-        type Output = Self;
-        #[inline(always)]
-        fn not(self) -> Self {
-            Self(!self.0)
-        }
-    }
-
-    impl Neg for F64x8 {
-        type Output = Self;
-        #[inline(always)]
-        fn neg(self) -> Self {
-            Self(unsafe { _mm512_xor_pd(self.0, _mm512_set1_pd(-0.0)) })
-        }
-    }
-
-    impl Masked for F64x8 {
-        type Mask = Mask8;
-        #[inline(always)]
-        fn every(value: bool) -> Mask8 {
-            Mask8(if value { 0xff } else { 0 })
-        }
-        #[inline(always)]
-        fn any(mask: Mask8) -> bool {
-            mask.0 != 0
-        }
-        // the ordered, quiet predicates: false when either side is NaN, as Rust's operators
-        #[inline(always)]
-        fn lt(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn le(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn gt(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn ge(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn select(mask: Mask8, yes: Self, no: Self) -> Self {
-            Self(unsafe { _mm512_mask_blend_pd(mask.0, no.0, yes.0) })
-        }
-        #[inline(always)]
-        fn abs(self) -> Self {
-            Self(unsafe { _mm512_andnot_pd(_mm512_set1_pd(-0.0), self.0) })
-        }
-        #[inline(always)]
-        fn sqrt(self) -> Self {
-            Self(unsafe { _mm512_sqrt_pd(self.0) })
-        }
-    }
-
-    impl Lanes for F64x8 {
-        const WIDTH: usize = 8;
-        #[inline(always)]
-        fn load(src: &[f64]) -> Self {
-            let src = &src[..8];
-            Self(unsafe { _mm512_loadu_pd(src.as_ptr()) })
-        }
-        #[inline(always)]
-        fn store(self, dst: &mut [f64]) {
-            let dst = &mut dst[..8];
-            unsafe { _mm512_storeu_pd(dst.as_mut_ptr(), self.0) }
-        }
-        #[inline(always)]
-        fn bits(mask: Mask8) -> u32 {
-            mask.0 as u32
-        }
-        #[inline(always)]
-        fn from_bits(bits: u32) -> Mask8 {
-            Mask8(bits as u8)
-        }
-        #[inline(always)]
-        fn eq(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn exp(self) -> Self {
-            Self(unsafe { crate::exp::avx512::exp_oct_checked(self.0) })
-        }
-        type Words = __m512i;
-        #[inline(always)]
-        fn load_words(src: &[u64]) -> __m512i {
-            let src = &src[..8];
-            unsafe { _mm512_loadu_si512(src.as_ptr().cast()) }
-        }
-        #[inline(always)]
-        fn store_words(w: __m512i, dst: &mut [u64]) {
-            let dst = &mut dst[..8];
-            unsafe { _mm512_storeu_si512(dst.as_mut_ptr().cast(), w) }
-        }
-        #[inline(always)]
-        fn add_words(a: __m512i, b: __m512i) -> __m512i {
-            unsafe { _mm512_add_epi64(a, b) }
-        }
-        #[inline(always)]
-        fn xor_words(a: __m512i, b: __m512i) -> __m512i {
-            unsafe { _mm512_xor_si512(a, b) }
-        }
-        #[inline(always)]
-        fn or_words(a: __m512i, b: __m512i) -> __m512i {
-            unsafe { _mm512_or_si512(a, b) }
-        }
-        #[inline(always)]
-        fn shl_words<const N: i32>(a: __m512i) -> __m512i {
-            unsafe { _mm512_sll_epi64(a, _mm_cvtsi32_si128(N)) }
-        }
-        #[inline(always)]
-        fn shr_words<const N: i32>(a: __m512i) -> __m512i {
-            unsafe { _mm512_srl_epi64(a, _mm_cvtsi32_si128(N)) }
-        }
-        #[inline(always)]
-        fn select_words(mask: Mask8, yes: __m512i, no: __m512i) -> __m512i {
-            unsafe { _mm512_mask_blend_epi64(mask.0, no, yes) }
-        }
-        #[inline(always)]
-        fn unit_interval(w: __m512i) -> Self {
-            Self(unsafe {
-                unit_interval_from_halves!(
-                    w,
-                    _mm512_srli_epi64,
-                    _mm512_and_si512,
-                    _mm512_or_si512,
-                    _mm512_set1_epi64,
-                    _mm512_castsi512_pd,
-                    _mm512_sub_pd,
-                    _mm512_mul_pd,
-                    _mm512_add_pd,
-                    _mm512_set1_pd
-                )
-            })
-        }
-    }
+    // the masks are the bits of a mask register, lane i at bit i
+    register_lanes!(
+        F64x8, Mask8, 8, __m512d, __m512i, __mmask8;
+        _mm512_set1_pd, _mm512_loadu_pd, _mm512_storeu_pd, _mm512_add_pd, _mm512_sub_pd,
+        _mm512_mul_pd, _mm512_div_pd, _mm512_xor_pd, _mm512_andnot_pd, _mm512_sqrt_pd,
+        _mm512_castsi512_pd, _mm512_castpd_si512, _mm512_loadu_si512, _mm512_storeu_si512,
+        sll, srl;
+        compare = [lt = _mm512_cmp_pd_mask::<_CMP_LT_OQ>, le = _mm512_cmp_pd_mask::<_CMP_LE_OQ>,
+            eq = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>],
+        words = [add_words = _mm512_add_epi64, xor_words = _mm512_xor_si512,
+            or_words = _mm512_or_si512, and_words = _mm512_and_si512],
+        blend = blend, and = _kand_mask8, or = _kor_mask8, xor = _kxor_mask8, all = 0xff,
+        every = |v| _cvtu32_mask8(if v { 0xff } else { 0 }), bits = _cvtmask8_u32,
+        from_bits = |b| _cvtu32_mask8(b)
+    );
 }
 
 #[cfg(any(not(target_arch = "x86_64"), test))]
 mod portable {
-    use super::{Lane, Lanes, Masked};
+    use super::Lanes;
     use std::array::from_fn;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -726,17 +555,15 @@ mod portable {
     #[derive(Clone, Copy, Debug)]
     pub struct PlainMask<const N: usize>([bool; N]);
 
-    impl<const N: usize> Plain<N> {
-        #[inline(always)]
-        fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> PlainMask<N> {
-            PlainMask(from_fn(|k| f(self.0[k], o.0[k])))
+    impl<const N: usize> Default for Plain<N> {
+        fn default() -> Self {
+            Self([0.0; N])
         }
     }
 
-    impl<const N: usize> Lane for Plain<N> {
-        #[inline(always)]
-        fn splat(x: f64) -> Self {
-            Self([x; N])
+    impl<const N: usize> Default for PlainMask<N> {
+        fn default() -> Self {
+            Self([false; N])
         }
     }
 
@@ -774,32 +601,32 @@ mod portable {
         }
     }
 
-    impl<const N: usize> Masked for Plain<N> {
+    /// Comparisons and two-word operations lane by lane, each f64's.
+    macro_rules! by_f64 {
+        ($($compare:ident),*; $($word:ident),*) => {
+            $(
+                #[inline(always)]
+                fn $compare(self, o: Self) -> PlainMask<N> {
+                    PlainMask(from_fn(|k| <f64 as Lanes>::$compare(self.0[k], o.0[k])))
+                }
+            )*
+            $(
+                #[inline(always)]
+                fn $word(a: [u64; N], b: [u64; N]) -> [u64; N] {
+                    from_fn(|k| <f64 as Lanes>::$word(a[k], b[k]))
+                }
+            )*
+        };
+    }
+
+    impl<const N: usize> Lanes for Plain<N> {
+        const WIDTH: usize = N;
         type Mask = PlainMask<N>;
         #[inline(always)]
         fn every(value: bool) -> PlainMask<N> {
             PlainMask([value; N])
         }
-        #[inline(always)]
-        fn any(mask: PlainMask<N>) -> bool {
-            mask.0.contains(&true)
-        }
-        #[inline(always)]
-        fn lt(self, o: Self) -> PlainMask<N> {
-            self.test(o, |a, b| a < b)
-        }
-        #[inline(always)]
-        fn le(self, o: Self) -> PlainMask<N> {
-            self.test(o, |a, b| a <= b)
-        }
-        #[inline(always)]
-        fn gt(self, o: Self) -> PlainMask<N> {
-            self.test(o, |a, b| a > b)
-        }
-        #[inline(always)]
-        fn ge(self, o: Self) -> PlainMask<N> {
-            self.test(o, |a, b| a >= b)
-        }
+        by_f64!(lt, le, eq; add_words, xor_words, or_words, and_words);
         #[inline(always)]
         fn select(mask: PlainMask<N>, yes: Self, no: Self) -> Self {
             Self(from_fn(|k| f64::select(mask.0[k], yes.0[k], no.0[k])))
@@ -812,10 +639,10 @@ mod portable {
         fn sqrt(self) -> Self {
             Self(self.0.map(f64::sqrt))
         }
-    }
-
-    impl<const N: usize> Lanes for Plain<N> {
-        const WIDTH: usize = N;
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            Self([x; N])
+        }
         #[inline(always)]
         fn load(src: &[f64]) -> Self {
             Self(from_fn(|k| src[k]))
@@ -832,14 +659,6 @@ mod portable {
         fn from_bits(bits: u32) -> PlainMask<N> {
             PlainMask(from_fn(|k| <f64 as Lanes>::from_bits(bits >> k)))
         }
-        #[inline(always)]
-        fn eq(self, o: Self) -> PlainMask<N> {
-            self.test(o, |a, b| a == b)
-        }
-        #[inline(always)]
-        fn exp(self) -> Self {
-            Self(self.0.map(crate::exp::exp))
-        }
         type Words = [u64; N];
         #[inline(always)]
         fn load_words(src: &[u64]) -> [u64; N] {
@@ -850,18 +669,6 @@ mod portable {
             dst[..N].copy_from_slice(&w);
         }
         #[inline(always)]
-        fn add_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
-            from_fn(|k| a[k].wrapping_add(b[k]))
-        }
-        #[inline(always)]
-        fn xor_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
-            from_fn(|k| a[k] ^ b[k])
-        }
-        #[inline(always)]
-        fn or_words(a: [u64; N], b: [u64; N]) -> [u64; N] {
-            from_fn(|k| a[k] | b[k])
-        }
-        #[inline(always)]
         fn shl_words<const S: i32>(a: [u64; N]) -> [u64; N] {
             a.map(f64::shl_words::<S>)
         }
@@ -870,21 +677,21 @@ mod portable {
             a.map(f64::shr_words::<S>)
         }
         #[inline(always)]
-        fn select_words(mask: PlainMask<N>, yes: [u64; N], no: [u64; N]) -> [u64; N] {
-            from_fn(|k| f64::select_words(mask.0[k], yes[k], no[k]))
+        fn to_words(self) -> [u64; N] {
+            self.0.map(f64::to_bits)
         }
         #[inline(always)]
-        fn unit_interval(w: [u64; N]) -> Self {
-            Self(w.map(f64::unit_interval))
+        fn from_words(w: [u64; N]) -> Self {
+            Self(w.map(f64::from_bits))
         }
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{Lane, Lanes, Masked, Plain};
+    use super::{Lanes, Plain};
 
-    fn formula<T: Lane>(x: T, y: T) -> T {
+    fn formula<T: Lanes>(x: T, y: T) -> T {
         (x * y - T::splat(0.1)) * (x + y) + x * T::splat(1e-17)
     }
 
@@ -904,8 +711,8 @@ mod tests {
         }
     }
 
-    /// Every operation of [`Masked`] but `any`; NaN, infinities and signed zeros go through it.
-    fn masked_formula<T: Masked>(x: T, y: T) -> T {
+    /// Every comparison and selection of [`Lanes`] but `any`; NaN, infinities and signed zeros go through it.
+    fn masked_formula<T: Lanes>(x: T, y: T) -> T {
         let k = T::splat;
         let q = (x / y).abs().sqrt();
         let pick = (x.lt(y) & !y.ge(k(0.0))) | x.gt(k(1e300)) | (x.le(y) & T::every(false));

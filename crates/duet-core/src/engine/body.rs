@@ -37,7 +37,7 @@ impl Fixed {
 }
 
 /// How a robot presses on the bar this cycle, in the lanes where `on`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Press<L: Lanes> {
     pub on: L::Mask,
     pub torque_sign: L,
@@ -47,17 +47,6 @@ pub(super) struct Press<L: Lanes> {
 }
 
 impl<L: Lanes> Press<L> {
-    fn none() -> Self {
-        let zero = L::splat(0.0);
-        Self {
-            on: L::every(false),
-            torque_sign: zero,
-            normal_push: zero,
-            along: zero,
-            lever: zero,
-        }
-    }
-
     #[inline(always)]
     fn select(m: L::Mask, a: Self, b: Self) -> Self {
         Self {
@@ -301,7 +290,7 @@ impl<L: Lanes> Body<L> {
             axis: [L::splat(1.0), zero],
             phase_two: L::every(false),
             speakers: [L::every(false); 2],
-            pressed: [Press::none(); 2],
+            pressed: [Press::default(); 2],
             rotation: zero,
             colours: [zero; 2],
         }
@@ -313,22 +302,12 @@ impl<L: Lanes> Body<L> {
     #[inline(always)]
     pub fn begin_trial(&mut self, k: usize, env: Environment, poses: Option<[Pose; 2]>) {
         for (i, pose) in poses.iter().flatten().enumerate() {
-            self.x[i] = self.x[i].with_lane(k, pose.position.x);
-            self.y[i] = self.y[i].with_lane(k, pose.position.y);
-            self.heading[i] = self.heading[i].with_lane(k, pose.heading());
-            let d = pose.dir();
-            self.dir[i] = [
-                self.dir[i][0].with_lane(k, d.x),
-                self.dir[i][1].with_lane(k, d.y),
-            ];
+            self.place(i, k, *pose);
         }
         let lane = L::from_bits(1 << k);
         let shut = Vec2::from_angle(0.0);
         self.door_angle = L::select(lane, L::splat(0.0), self.door_angle);
-        self.axis = [
-            L::select(lane, L::splat(shut.x), self.axis[0]),
-            L::select(lane, L::splat(shut.y), self.axis[1]),
-        ];
+        self.axis = both(|j| L::select(lane, L::splat([shut.x, shut.y][j]), self.axis[j]));
         self.phase_two = !lane & self.phase_two;
         for p in &mut self.pressed {
             p.on = !lane & p.on;
@@ -340,6 +319,16 @@ impl<L: Lanes> Body<L> {
         {
             *colour = colour.with_lane(k, env.colour(side).reading());
         }
+    }
+
+    /// Robot `i` of lane `k` at `pose`.
+    #[inline(always)]
+    pub fn place(&mut self, i: usize, k: usize, pose: Pose) {
+        self.x[i] = self.x[i].with_lane(k, pose.position.x);
+        self.y[i] = self.y[i].with_lane(k, pose.position.y);
+        self.heading[i] = self.heading[i].with_lane(k, pose.heading());
+        let d = pose.dir();
+        self.dir[i] = both(|j| self.dir[i][j].with_lane(k, [d.x, d.y][j]));
     }
 
     /// The lanes whose door turns anticlockwise, where Sc = 1 is right.
@@ -407,11 +396,7 @@ impl<L: Lanes> Body<L> {
                     unit_clamp(k(1.0) - (t - k(f.radius)) / k(s.ir_range)),
                     zero,
                 );
-                out[IR1 + ray] = if multiplicative {
-                    noisy(value, s.ir_noise, streams)
-                } else {
-                    value
-                };
+                out[IR1 + ray] = noisy(multiplicative, value, s.ir_noise, streams);
             }
         }
         let (x, y) = (self.x[i], self.y[i]);
@@ -427,10 +412,7 @@ impl<L: Lanes> Body<L> {
         if L::any(lit) {
             let inverse = k(1.0) / dist;
             let away = dist.gt(zero);
-            let towards = [
-                L::select(away, to_light[0] * inverse, hx),
-                L::select(away, to_light[1] * inverse, hy),
-            ];
+            let towards = both(|j| L::select(away, to_light[j] * inverse, self.dir[i][j]));
             for (sum, offset) in light_sum.iter_mut().zip(&s.light_offsets) {
                 let rx = hx * k(offset.x) - hy * k(offset.y);
                 let ry = hx * k(offset.y) + hy * k(offset.x);
@@ -440,11 +422,7 @@ impl<L: Lanes> Body<L> {
         }
         for (j, sum) in light_sum.into_iter().enumerate() {
             let value = L::select(sum.gt(k(1.0)), k(1.0), sum);
-            out[AL1 + j] = if multiplicative {
-                noisy(value, s.light_noise, streams)
-            } else {
-                value
-            };
+            out[AL1 + j] = noisy(multiplicative, value, s.light_noise, streams);
         }
         if s.noisy && s.additive {
             add_noise(s, &mut out, streams);
@@ -470,10 +448,7 @@ impl<L: Lanes> Body<L> {
     ) -> [L; 3] {
         let m = &f.motion;
         let max = m.max_wheel_speed;
-        let mut speed = [
-            clamp_between(wheels[0], -max, max),
-            clamp_between(wheels[1], -max, max),
-        ];
+        let mut speed = both(|j| clamp_between(wheels[j], -max, max));
         let all = L::every(true);
         if m.noisy && m.additive_motor_noise {
             let k = L::splat;
@@ -540,10 +515,7 @@ impl<L: Lanes> Body<L> {
         let signed = L::select(along.lt(k(0.0)), -grip, grip);
         let kept = L::select(along.abs().le(grip), k(0.0), along - signed);
         let cut = along - kept;
-        [
-            L::select(p.on, d[0] - ax * cut, d[0]),
-            L::select(p.on, d[1] - ay * cut, d[1]),
-        ]
+        both(|j| L::select(p.on, d[j] - self.axis[j] * cut, d[j]))
     }
 
     /// The door's angle after this cycle's presses, in the lanes of `turning`. It turns only
@@ -610,10 +582,7 @@ impl<L: Lanes> Body<L> {
         let d = norm(out[0], out[1]);
         let keep = d.ge(k(door.clearance)) | d.eq(k(0.0));
         let scale = k(door.clearance) / d;
-        [
-            L::select(keep, p[0], nearest[0] + out[0] * scale),
-            L::select(keep, p[1], nearest[1] + out[1] * scale),
-        ]
+        both(|j| L::select(keep, p[j], nearest[j] + out[j] * scale))
     }
 
     /// Where robot `i` heading for `target` ends up: slid along the door, kept out of the other
@@ -642,10 +611,7 @@ impl<L: Lanes> Body<L> {
                 .lt(k(clearance + 1e-6));
             if L::any(near_bar) {
                 let slid = self.slide(&f.door, p);
-                p = [
-                    L::select(near_bar, slid[0], p[0]),
-                    L::select(near_bar, slid[1], p[1]),
-                ];
+                p = both(|j| L::select(near_bar, slid[j], p[j]));
             }
             let gap = [p[0] - other[0], p[1] - other[1]];
             let gap_sq = gap[0] * gap[0] + gap[1] * gap[1];
@@ -656,10 +622,7 @@ impl<L: Lanes> Body<L> {
                 let stuck = overlap & d.eq(k(0.0));
                 active = active & !stuck;
                 let scale = k(apart) / d;
-                p = [
-                    L::select(overlap, other[0] + gap[0] * scale, p[0]),
-                    L::select(overlap, other[1] + gap[1] * scale, p[1]),
-                ];
+                p = both(|j| L::select(overlap, other[j] + gap[j] * scale, p[j]));
             }
             p = [clamp_between(p[0], -hx, hx), clamp_between(p[1], -hy, hy)];
             // the exact distances only where the cheap tests fail, as `||` does
@@ -674,10 +637,7 @@ impl<L: Lanes> Body<L> {
                 apart_ok = apart_ok | gap_sq.sqrt().ge(k(apart - 1e-9));
             }
             let fits = active & door_ok & apart_ok;
-            result = [
-                L::select(fits, p[0], result[0]),
-                L::select(fits, p[1], result[1]),
-            ];
+            result = both(|j| L::select(fits, p[j], result[j]));
             active = active & !fits;
             if !L::any(active) {
                 break;
@@ -714,10 +674,7 @@ impl<L: Lanes> Body<L> {
                 let moved = !angle.eq(self.door_angle);
                 if L::any(moved) {
                     let axis = from_angle(angle);
-                    self.axis = [
-                        L::select(moved, axis[0], self.axis[0]),
-                        L::select(moved, axis[1], self.axis[1]),
-                    ];
+                    self.axis = both(|j| L::select(moved, axis[j], self.axis[j]));
                     self.door_angle = angle;
                 }
             }
@@ -733,10 +690,7 @@ impl<L: Lanes> Body<L> {
                 let heading = wrap_near(self.heading[i] + delta);
                 let dir = from_angle(heading);
                 self.heading[i] = L::select(turns, heading, self.heading[i]);
-                self.dir[i] = [
-                    L::select(turns, dir[0], self.dir[i][0]),
-                    L::select(turns, dir[1], self.dir[i][1]),
-                ];
+                self.dir[i] = both(|j| L::select(turns, dir[j], self.dir[i][j]));
             }
         }
         self.speakers = speakers;
@@ -755,11 +709,12 @@ fn wrap_near<L: Lanes>(a: L) -> L {
     )
 }
 
-/// Multiplicative noise on the lanes whose reading is not 0 (a 0 stays 0 and draws nothing).
+/// Multiplicative noise where `on`, on the lanes whose reading is not 0 (a 0 stays 0 and
+/// draws nothing).
 #[inline(always)]
-fn noisy<L: Lanes>(value: L, amplitude: f64, streams: &mut LaneStreams<L>) -> L {
+fn noisy<L: Lanes>(on: bool, value: L, amplitude: f64, streams: &mut LaneStreams<L>) -> L {
     let draw = !value.eq(L::splat(0.0));
-    if !L::any(draw) {
+    if !on || !L::any(draw) {
         return value;
     }
     let factor = streams.noise_factor(draw, amplitude);

@@ -17,12 +17,13 @@ use rayon::prelude::*;
 
 use crate::config::{Config, ScSource};
 use crate::controller::{decode, Decoded, Genotype};
+use crate::cpu::VectorPath;
 use crate::lanes::{both, LaneKernel, Lanes};
 use crate::rng::{LaneStreams, Stream, StreamKey};
 use crate::sim::sensors::{FS, IR1, READINGS, SI};
 use crate::sim::{Environment, Side};
 use crate::task::evaluation::{
-    all_orders, evaluation_sequences, side_index, Evaluation, Intervention, ScRule, TrialRecord,
+    all_orders, evaluation_sequences, Evaluation, Intervention, ScRule, TrialRecord,
     POST_EVALUATION_GENERATION,
 };
 use crate::task::fitness::{zone_gap, FitnessParams};
@@ -194,9 +195,9 @@ pub fn evaluate_population(
 /// The lane widths this processor can run, narrowest first: 1 and 2 everywhere, 4 with AVX2,
 /// 8 with AVX-512.
 pub fn widths() -> Vec<usize> {
-    [1, 2, 4, 8]
-        .into_iter()
-        .filter(|&w| w == 1 || crate::cpu::has_lanes(w))
+    let copies = VectorPath::ALL.into_iter().filter(|p| p.available());
+    std::iter::once(1)
+        .chain(copies.map(VectorPath::width))
         .collect()
 }
 
@@ -213,9 +214,9 @@ pub fn evaluate_at(width: usize, config: &Config, jobs: &[Job]) -> Vec<Evaluatio
         jobs,
         next: &next,
     };
-    let done = match width {
-        1 => batch.run::<f64>(),
-        _ => crate::cpu::run_lanes_at(&batch, width),
+    let done = match VectorPath::ALL.into_iter().find(|p| p.width() == width) {
+        Some(copy) => crate::cpu::run_copy(&batch, copy),
+        None => batch.run::<f64>(),
     };
     in_job_order(jobs.len(), vec![done])
 }
@@ -232,7 +233,7 @@ impl LaneKernel for Batch<'_, '_> {
     type Output = Vec<(usize, Evaluation)>;
     #[inline(always)]
     fn run<L: Lanes>(&self) -> Vec<(usize, Evaluation)> {
-        Engine::<L>::new(self.setup).run(self.jobs, self.next)
+        Engine::<L>::new(self.setup).run(self.jobs, self.next, &mut Unobserved)
     }
 }
 
@@ -279,15 +280,14 @@ fn trial_record<L: Lanes>(
     let started_two = L::bits(body.phase_two) >> k & 1 != 0;
     let state = rules.state(k, Some(outcome), started_two);
     let scorer = scores.scorer(k, s.fitness, environment, &state, started_two);
-    let (phase_two_cycles, sc_correct) = scores.phase_two_counts(k);
     TrialRecord {
         environment,
         outcome,
         cycles: state.cycle,
         score: scorer.score(&state),
         start_sides: state.start_sides,
-        phase_two_cycles,
-        sc_correct,
+        phase_two_cycles: scorer.phase_two_cycles,
+        sc_correct: scorer.sc_correct,
     }
 }
 
@@ -325,10 +325,10 @@ impl<'s, L: Lanes> Engine<'s, L> {
         Self {
             s,
             mc: Mc::new(),
-            mm: Mm::new(),
+            mm: Mm::default(),
             body: Body::new(),
-            rules: Rules::new(),
-            scores: Scores::new(),
+            rules: Rules::default(),
+            scores: Scores::default(),
             streams: LaneStreams::new(),
             slots: vec![None; L::WIDTH],
             deaf: [0; 2],
@@ -397,12 +397,7 @@ impl<'s, L: Lanes> Engine<'s, L> {
     }
 
     #[inline(always)]
-    fn run(self, jobs: &[Job], next: &AtomicUsize) -> Vec<(usize, Evaluation)> {
-        self.run_observed(jobs, next, &mut Unobserved)
-    }
-
-    #[inline(always)]
-    fn run_observed<O: Observer<L>>(
+    fn run<O: Observer<L>>(
         mut self,
         jobs: &[Job],
         next: &AtomicUsize,
@@ -427,12 +422,10 @@ impl<'s, L: Lanes> Engine<'s, L> {
         results
     }
 
+    /// The lanes with a job.
     fn active(&self) -> u32 {
-        let mut bits = 0;
-        for (k, s) in self.slots.iter().enumerate() {
-            bits |= (s.is_some() as u32) << k;
-        }
-        bits
+        let lanes = self.slots.iter().enumerate();
+        lanes.fold(0, |bits, (k, s)| bits | (s.is_some() as u32) << k)
     }
 
     /// Lane `k` takes the next job with trials, if any is left.
@@ -450,11 +443,7 @@ impl<'s, L: Lanes> Engine<'s, L> {
             let j = next.fetch_add(1, Ordering::Relaxed);
             let Some(job) = jobs.get(j) else { return };
             if job.order.is_empty() {
-                let nothing = Evaluation {
-                    fitness: 0.0,
-                    trials: Vec::new(),
-                };
-                results.push((j, nothing));
+                results.push((j, Evaluation::of_trials(Vec::new())));
                 continue;
             }
             self.mc.install(k, &job.network, self.s.dt);
@@ -494,8 +483,8 @@ impl<'s, L: Lanes> Engine<'s, L> {
         let set = |bits: &mut u32, on: bool| *bits = *bits & !bit | (on as u32) << k;
         let iv = &self.s.intervention;
         for i in 0..2 {
-            set(&mut self.deaf[i], iv.deaf[side_index(sides[i])]);
-            set(&mut self.mute[i], iv.mute[side_index(sides[i])]);
+            set(&mut self.deaf[i], iv.deaf[sides[i] as usize]);
+            set(&mut self.mute[i], iv.mute[sides[i] as usize]);
         }
         let rule = ScRule::of_trial(
             iv,
@@ -524,7 +513,7 @@ impl<'s, L: Lanes> Engine<'s, L> {
         results: &mut Vec<(usize, Evaluation)>,
         observer: &mut O,
     ) {
-        let outcome = self.outcomes_of(k);
+        let outcome = self.last.of(k).expect("an ended lane");
         let slot = self.slots[k].as_mut().expect("a lane with a job");
         let environment = jobs[slot.job].order[slot.trial];
         let (s, body, rules, scores) = (self.s, &self.body, &self.rules, &self.scores);
@@ -539,10 +528,6 @@ impl<'s, L: Lanes> Engine<'s, L> {
         let slot = self.slots[k].take().expect("a lane with a job");
         results.push((slot.job, Evaluation::of_trials(slot.records)));
         self.start_job(k, jobs, next, results, observer);
-    }
-
-    fn outcomes_of(&self, k: usize) -> Outcome {
-        self.last.of(k).expect("an ended lane")
     }
 }
 
@@ -571,7 +556,7 @@ mod tests {
     impl LaneKernel for At<'_> {
         type Output = Vec<Evaluation>;
         fn run<L: Lanes>(&self) -> Vec<Evaluation> {
-            let done = Engine::<L>::new(self.0).run(self.1, &AtomicUsize::new(0));
+            let done = Engine::<L>::new(self.0).run(self.1, &AtomicUsize::new(0), &mut Unobserved);
             in_job_order(self.1.len(), vec![done])
         }
     }

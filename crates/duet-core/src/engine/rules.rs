@@ -11,7 +11,7 @@ use crate::task::fitness::{FitnessParams, TrialScorer};
 use crate::task::trial::{Outcome, TrialRules, TrialState};
 
 /// What each lane's trial has done so far (`TrialState`), counts as exact f64.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Rules<L: Lanes> {
     pub cycle: L,
     pub start_lower: [L::Mask; 2],
@@ -22,33 +22,19 @@ pub(super) struct Rules<L: Lanes> {
     pub phase_two_start: L,
 }
 
-/// Each lane's outcome this cycle, as bit sets.
+/// Each lane's outcome this cycle: a bit set per outcome, in the order of `Outcome::ALL`. The
+/// rules give a lane one outcome at most.
 #[derive(Debug, Clone, Copy, Default)]
-pub(super) struct Outcomes {
-    pub crash: u32,
-    pub trial_and_error: u32,
-    pub success: u32,
-    pub timeout: u32,
-}
+pub(super) struct Outcomes([u32; 4]);
 
 impl Outcomes {
     pub fn any(&self) -> u32 {
-        self.crash | self.trial_and_error | self.success | self.timeout
+        self.0.iter().fold(0, |all, bits| all | bits)
     }
 
     pub fn of(&self, k: usize) -> Option<Outcome> {
-        let bit = |b: u32| b >> k & 1 != 0;
-        if bit(self.crash) {
-            Some(Outcome::Crash)
-        } else if bit(self.trial_and_error) {
-            Some(Outcome::TrialAndError)
-        } else if bit(self.success) {
-            Some(Outcome::Success)
-        } else if bit(self.timeout) {
-            Some(Outcome::Timeout)
-        } else {
-            None
-        }
+        let held = self.0.iter().position(|bits| bits >> k & 1 != 0);
+        held.map(|o| Outcome::ALL[o])
     }
 }
 
@@ -63,20 +49,6 @@ fn xor<
 }
 
 impl<L: Lanes> Rules<L> {
-    pub fn new() -> Self {
-        let zero = L::splat(0.0);
-        let none = L::every(false);
-        Self {
-            cycle: zero,
-            start_lower: [none; 2],
-            zone_stay: [zero; 2],
-            zone_done: [none; 2],
-            west: [none; 2],
-            east: [none; 2],
-            phase_two_start: zero,
-        }
-    }
-
     /// Lane `k` begins a trial in phase 1 with the robots starting on `sides`.
     #[inline(always)]
     pub fn begin(&mut self, k: usize, sides: [Side; 2]) {
@@ -175,12 +147,13 @@ impl<L: Lanes> Rules<L> {
             self.phase_two_start = L::select(switch, self.cycle, self.phase_two_start);
         }
         let timeout = rest & self.cycle.ge(k(rules.max_cycles as f64));
-        Outcomes {
-            crash: L::bits(crash),
-            trial_and_error: L::bits(trial_and_error),
-            success: L::bits(success),
-            timeout: L::bits(timeout),
-        }
+        let bits = L::bits;
+        Outcomes([
+            bits(success),
+            bits(crash),
+            bits(trial_and_error),
+            bits(timeout),
+        ])
     }
 }
 
@@ -198,7 +171,7 @@ fn touching<L: Lanes>(f: &Fixed, body: &Body<L>, i: usize) -> (L::Mask, L::Mask)
 }
 
 /// The fitness accumulators of each lane's trial (`TrialScorer`), counts as exact f64.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Scores<L: Lanes> {
     zone_d0: [L; 2],
     zone_dmin: [L; 2],
@@ -218,28 +191,6 @@ pub(super) struct Scores<L: Lanes> {
 }
 
 impl<L: Lanes> Scores<L> {
-    pub fn new() -> Self {
-        let zero = L::splat(0.0);
-        let none = L::every(false);
-        Self {
-            zone_d0: [zero; 2],
-            zone_dmin: [zero; 2],
-            longest_stay: [zero; 2],
-            phase_two_d0: [zero; 2],
-            phase_two_dmin: [zero; 2],
-            reached_goal: [none; 2],
-            widest: zero,
-            beyond: none,
-            beyond_g0: [zero; 2],
-            beyond_gmin: [zero; 2],
-            phase_two_cycles: zero,
-            sc_correct: [zero; 2],
-            sc_unbroken: [zero; 2],
-            press_stay: [zero; 2],
-            longest_press: [zero; 2],
-        }
-    }
-
     /// Lane `k` begins scoring a trial in phase 1.
     #[inline(always)]
     pub fn begin(&mut self, k: usize, zone_d0: [f64; 2]) {
@@ -488,14 +439,6 @@ impl<L: Lanes> Scores<L> {
             }
         }
     }
-
-    /// Phase-2 cycles and how many of them each robot's Sc was right, in lane `k`.
-    pub fn phase_two_counts(&self, k: usize) -> (u32, [u32; 2]) {
-        (
-            self.phase_two_cycles.lane(k) as u32,
-            both(|i| self.sc_correct[i].lane(k) as u32),
-        )
-    }
 }
 
 #[cfg(test)]
@@ -512,8 +455,8 @@ mod tests {
             let mut body = Body::<f64>::new();
             body.x[0] = x;
             body.y[0] = y;
-            let mut rules = Rules::<f64>::new();
-            rules.begin(0, [start, start.other()]);
+            let mut rules = Rules::<f64>::default();
+            rules.begin(0, [start; 2]);
             Scores::goal(&p, &body, &rules, 0)
         };
         let close = |a: f64, b: f64| (a - b).abs() < 1e-12;

@@ -57,8 +57,8 @@ impl Single {
             trial_index: 0,
             environment,
             body: Body::new(),
-            rules: Rules::new(),
-            scores: Scores::new(),
+            rules: Rules::default(),
+            scores: Scores::default(),
             streams: LaneStreams::new(),
             outcome: None,
         };
@@ -107,7 +107,7 @@ impl Single {
             return Err(Error::invalid("robot", i, "0 or 1"));
         }
         self.check_pose(i, pose, self.body.pose(1 - i, 0))?;
-        self.set_pose(i, pose);
+        self.body.place(i, 0, pose);
         if self.cycle() == 0 {
             self.restart();
         }
@@ -118,7 +118,7 @@ impl Single {
     pub fn place_pair(&mut self, poses: [Pose; 2]) -> Result<(), Error> {
         self.check_pose(1, poses[1], Vec2::new(0.0, -1e6))?;
         self.check_pose(0, poses[0], poses[1].position)?;
-        self.set_pose(1, poses[1]);
+        self.body.place(1, 0, poses[1]);
         self.place(0, poses[0])
     }
 
@@ -136,14 +136,6 @@ impl Single {
                 &problem,
             )),
         }
-    }
-
-    fn set_pose(&mut self, i: usize, pose: Pose) {
-        let b = &mut self.body;
-        b.x[i] = pose.position.x;
-        b.y[i] = pose.position.y;
-        b.heading[i] = pose.heading();
-        b.dir[i] = [pose.dir().x, pose.dir().y];
     }
 
     /// Why robot `i` cannot stand at `pose` with the other at `other`, if it cannot.
@@ -178,8 +170,7 @@ impl Single {
 
     /// What the robots sense now, robot 0 first (noise drawn from the trial's stream).
     pub fn sense(&mut self) -> [Readings; 2] {
-        let first = self.body.read(&self.s.fixed, 0, &mut self.streams);
-        [first, self.body.read(&self.s.fixed, 1, &mut self.streams)]
+        both(|i| self.body.read(&self.s.fixed, i, &mut self.streams))
     }
 
     /// One cycle with these wheels and speakers, scored with these Sc; how the trial ended,
@@ -314,10 +305,7 @@ pub fn evaluate_group<C: Controller>(
     let oracle_trials = config.controller.oracle_trials(key.generation, order.len());
     let mut trials = Vec::with_capacity(order.len());
     let Some(&first) = order.first() else {
-        return Evaluation {
-            fitness: 0.0,
-            trials,
-        };
+        return Evaluation::of_trials(trials);
     };
     controllers.iter_mut().for_each(|c| c.reset());
     let mut single = Single::new(config, key, first, Phase::One);
@@ -420,7 +408,7 @@ pub fn trace_sequence(
         trial: 0,
         environment: Environment::E10,
     };
-    let done = Engine::<f64>::new(&setup).run_observed(&jobs, &AtomicUsize::new(0), &mut tracer);
+    let done = Engine::<f64>::new(&setup).run(&jobs, &AtomicUsize::new(0), &mut tracer);
     let evaluation = in_job_order(1, vec![done]).pop().expect("one evaluation");
     (evaluation, tracer.trace)
 }
@@ -438,7 +426,7 @@ pub(crate) struct Brains {
 impl Brains {
     pub fn new(config: &Config, genes: &Genotype) -> Self {
         let d = decode(genes, &config.controller);
-        let (mut mc, mut mm) = (super::brain::Mc::new(), super::brain::Mm::new());
+        let (mut mc, mut mm) = (super::brain::Mc::new(), super::brain::Mm::default());
         mc.install(0, &d, config.trial.dt);
         mm.install(0, &d);
         let max_speed = config.robot.max_wheel_speed;

@@ -100,10 +100,12 @@ impl Environment {
     }
 }
 
+/// The half of the arena below the door (y < 0) or above it; as an index (`side as usize`),
+/// the lower is 0, as [`crate::task::Intervention`] counts the sides.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Side {
-    Lower,
-    Upper,
+    Lower = 0,
+    Upper = 1,
 }
 
 impl Side {
@@ -112,21 +114,6 @@ impl Side {
             Side::Lower
         } else {
             Side::Upper
-        }
-    }
-
-    pub fn other(self) -> Side {
-        match self {
-            Side::Lower => Side::Upper,
-            Side::Upper => Side::Lower,
-        }
-    }
-
-    /// +1 for the upper side, -1 for the lower.
-    pub fn sign(self) -> f64 {
-        match self {
-            Side::Lower => -1.0,
-            Side::Upper => 1.0,
         }
     }
 }

@@ -62,13 +62,9 @@ impl ScRule {
         env: Environment,
     ) -> Self {
         let category = env.rotation() == Rotation::Anticlockwise;
-        let source = if oracle_trial {
-            ScSource::Oracle
-        } else {
-            network_source
-        };
-        match (intervention.clamp_sc, source) {
+        match (intervention.clamp_sc, network_source) {
             (Some(clamp), _) => ScRule::Held(clamp),
+            (None, _) if oracle_trial => ScRule::Held(category),
             (None, ScSource::Oracle) => ScRule::Held(category),
             (None, ScSource::OraclePhase2) => ScRule::CategoryInPhaseTwo(category),
             (None, ScSource::Network) => ScRule::Network,
@@ -85,13 +81,6 @@ impl ScRule {
     }
 }
 
-pub(crate) fn side_index(side: Side) -> usize {
-    match side {
-        Side::Lower => 0,
-        Side::Upper => 1,
-    }
-}
-
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
     /// Mean trial score.
@@ -100,9 +89,9 @@ pub struct Evaluation {
 }
 
 impl Evaluation {
-    /// An evaluation of these trials: F is the mean of their scores (MODEL 5.6).
+    /// An evaluation of these trials: F is the mean of their scores (MODEL 5.6), 0 for none.
     pub fn of_trials(trials: Vec<TrialRecord>) -> Evaluation {
-        let fitness = trials.iter().map(|t| t.score.f).sum::<f64>() / trials.len() as f64;
+        let fitness = trials.iter().map(|t| t.score.f).sum::<f64>() / trials.len().max(1) as f64;
         Evaluation { fitness, trials }
     }
 
