@@ -478,16 +478,18 @@ if args.arrival:
     print_header("run", "generation", "setting", "rotation", "arrival lag (cycles)", "trials", "success %")
     for info, g, genes in generation_bests(args.arrival):
         config = ad.Config.coerce(info.config)
-        for setting, changed in (("as evolved", config), (" ".join(args.overrides), config.with_overrides(args.overrides))):
-            if setting.strip():
-                trials = first_trials_by_arrival(genes, changed)
-                for (rotation, lag), row in success_by_arrival_lag(trials).iterrows():
-                    print(f"| {info.run} | {g} | {setting} | {rotation} | {lag} | {row.trials:.0f} | {100 * row.success:.1f} |")
-                late = trials.early_sc_wrong > 0.05
-                for (environment, is_late), group in trials.groupby([trials.environment, late]):
-                    print(f"| {info.run} | {g} | {setting} | {environment}, Sc wrong in > 5 % of phase 2's first 50 "
-                          f"cycles: {'yes' if is_late else 'no'} | | {len(group)} | "
-                          f"{100 * (group.outcome == 'success').mean():.1f} |")
+        settings = [("as evolved", config)]
+        if args.overrides:
+            settings.append((" ".join(args.overrides), config.with_overrides(args.overrides)))
+        for setting, changed in settings:
+            trials = first_trials_by_arrival(genes, changed)
+            for (rotation, lag), row in success_by_arrival_lag(trials).iterrows():
+                print(f"| {info.run} | {g} | {setting} | {rotation} | {lag} | {row.trials:.0f} | {100 * row.success:.1f} |")
+            late = trials.early_sc_wrong > 0.05
+            for (environment, is_late), group in trials.groupby([trials.environment, late]):
+                print(f"| {info.run} | {g} | {setting} | {environment}, Sc wrong in > 5 % of phase 2's first 50 "
+                      f"cycles: {'yes' if is_late else 'no'} | | {len(group)} | "
+                      f"{100 * (group.outcome == 'success').mean():.1f} |")
     raise SystemExit
 
 if args.continue_from is not None:

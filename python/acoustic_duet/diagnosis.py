@@ -559,10 +559,9 @@ def first_trials_by_arrival(genotype: Any, config: Any = None, sequences: int = 
     config = Config.coerce(config)
     rows = []
     for environment in ENVIRONMENTS:
-        order = (environment, *(e for e in ENVIRONMENTS if e != environment))
         for index in range(sequences):
-            frame, trials, _ = trace_sequence(genotype, config, seed=seed, order=order, index=index)
-            first = frame[frame.trial == 0]
+            # a sequence's first trial does not depend on the trials after it
+            first, trials, _ = trace_sequence(genotype, config, seed=seed, order=(environment,), index=index)
             done = [_first_cycle(first[f"r{k}_zone_done"].values) for k in (0, 1)]
             phase2 = first[first.phase == 2]
             arrived = [_first_cycle(phase2[f"r{k}_y"].abs().values < bar_distance) for k in (0, 1)]
