@@ -180,6 +180,8 @@ config_section! {
             "Incremental evolution: for the first N generations of a run MM's Sc comes from the oracle (the right category through the whole trial), then from sc_source, after oracle_handover; the run's champion is chosen among the generations with no oracle trial. 0 (the paper): never.";
         oracle_handover: u32 = 0, "generations", "chosen",
             "After the oracle_generations, the oracle hands over to sc_source over this many generations: the first ceil(n (1 - k / oracle_handover)) of an evaluation's n trials still take the oracle's Sc in the k-th of them. 0: at once.";
+        oracle_stage_source: String = "oracle".to_string(), "", "chosen",
+            "The oracle of the oracle_generations and of the handover's oracle trials: oracle (the right category through the whole trial) or oracle_phase2 (Sc = 0 through phase 1, the category from the first cycle of phase 2; the oracle the MM-only screens evolved their two-way MMs under).";
     }
 }
 
@@ -201,6 +203,12 @@ impl ControllerConfig {
         }
         let n = trials as u64;
         (n * (handover - k)).div_ceil(handover) as usize
+    }
+
+    /// Where Sc comes from in a trial of the oracle stage, and in the others.
+    pub fn sc_sources(&self) -> (ScSource, ScSource) {
+        let parse = |s: &str| ScSource::parse(s).expect("validated config");
+        (parse(&self.oracle_stage_source), parse(&self.sc_source))
     }
 
     /// The first generation of a run with no oracle trial.
@@ -555,6 +563,13 @@ impl Config {
         AfterSuccess::parse(&t.after_success)?;
         let c = &self.controller;
         let sc_source = ScSource::parse(&c.sc_source)?;
+        if ScSource::parse(&c.oracle_stage_source)? == ScSource::Network {
+            return Err(Error::invalid(
+                "controller.oracle_stage_source",
+                "\"network\"",
+                "oracle or oracle_phase2",
+            ));
+        }
         if MmForm::parse(&c.mm_form)? == MmForm::PerInput && sc_source == ScSource::Network {
             return Err(Error::invalid(
                 "controller.mm_form",

@@ -141,7 +141,7 @@ impl Episode {
         let sc_source = ScSource::parse(&config.controller.sc_source).expect("validated config");
         let readings = single.sense();
         Self {
-            sc: ScRule::of_trial(&Intervention::NONE, sc_source, false, order[0]),
+            sc: ScRule::of_trial(&Intervention::NONE, sc_source, order[0]),
             single,
             order,
             sc_source,
@@ -227,7 +227,7 @@ impl Episode {
             let next = self.single.trial_index() as usize + 1;
             if let Some(&env) = self.order.get(next) {
                 self.single.next_trial(env);
-                self.sc = ScRule::of_trial(&Intervention::NONE, self.sc_source, false, env);
+                self.sc = ScRule::of_trial(&Intervention::NONE, self.sc_source, env);
             } else {
                 self.done = true;
                 report.done = true;

@@ -53,7 +53,8 @@ struct Setup {
     region: PlacementRegion,
     dt: f64,
     max_speed: f64,
-    network_source: ScSource,
+    /// Where Sc comes from in the oracle stage's trials, and in the others.
+    sources: (ScSource, ScSource),
     config: crate::config::ControllerConfig,
     intervention: Intervention,
 }
@@ -67,8 +68,7 @@ impl Setup {
             region: PlacementRegion::new(config),
             dt: config.trial.dt,
             max_speed: config.robot.max_wheel_speed,
-            network_source: ScSource::parse(&config.controller.sc_source)
-                .expect("validated config"),
+            sources: config.controller.sc_sources(),
             config: config.controller.clone(),
             intervention: *intervention,
         }
@@ -486,12 +486,13 @@ impl<'s, L: Lanes> Engine<'s, L> {
             set(&mut self.deaf[i], iv.deaf[sides[i] as usize]);
             set(&mut self.mute[i], iv.mute[sides[i] as usize]);
         }
-        let rule = ScRule::of_trial(
-            iv,
-            self.s.network_source,
-            slot.trial < slot.oracle_trials,
-            env,
-        );
+        let (stage, network) = self.s.sources;
+        let source = if slot.trial < slot.oracle_trials {
+            stage
+        } else {
+            network
+        };
+        let rule = ScRule::of_trial(iv, source, env);
         let (clamped, value, in_two) = match rule {
             ScRule::Network => (false, false, false),
             ScRule::Held(value) => (true, value, false),
@@ -799,6 +800,10 @@ mod tests {
             &[
                 ("controller.oracle_generations", "5"),
                 ("controller.oracle_handover", "4"),
+            ],
+            &[
+                ("controller.oracle_generations", "5"),
+                ("controller.oracle_stage_source", "\"oracle_phase2\""),
             ],
             &[("arena.side_light_y", "40.0")],
             &[("trial.after_success", "\"replace\"")],

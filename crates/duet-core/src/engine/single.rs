@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicUsize;
 use super::body::{bar_distance, Body};
 use super::rules::{Rules, Scores};
 use super::{in_job_order, trial_record, Engine, Job, Observer, Seen, Setup};
-use crate::config::{Config, ScSource};
+use crate::config::Config;
 use crate::controller::{decode, Controller, Genotype};
 use crate::error::Error;
 use crate::geometry::Vec2;
@@ -300,7 +300,7 @@ pub fn evaluate_group<C: Controller>(
     order: &[Environment],
     mut trace: Option<&mut Trace>,
 ) -> Evaluation {
-    let network_source = ScSource::parse(&config.controller.sc_source).expect("validated config");
+    let (stage_source, network_source) = config.controller.sc_sources();
     // incremental evolution: the first trials of an evaluation in the oracle stage of a run
     let oracle_trials = config.controller.oracle_trials(key.generation, order.len());
     let mut trials = Vec::with_capacity(order.len());
@@ -317,7 +317,12 @@ pub fn evaluate_group<C: Controller>(
         if let Some(t) = trace.as_deref_mut() {
             t.begin_trial(single.trial_index, single.poses());
         }
-        let rule = ScRule::of_trial(&Intervention::NONE, network_source, k < oracle_trials, env);
+        let source = if k < oracle_trials {
+            stage_source
+        } else {
+            network_source
+        };
+        let rule = ScRule::of_trial(&Intervention::NONE, source, env);
         loop {
             let readings = single.sense();
             let clamp = rule.clamp(single.phase() == Phase::Two);

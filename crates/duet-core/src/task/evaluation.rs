@@ -53,18 +53,16 @@ pub(crate) enum ScRule {
 }
 
 impl ScRule {
-    /// The rule of a trial in `env`; `oracle_trial` in the oracle stage of a run. An
-    /// intervention's clamp overrides the oracle's category.
+    /// The rule of a trial in `env` whose Sc comes from `source`. An intervention's clamp
+    /// overrides the oracle's category.
     pub(crate) fn of_trial(
         intervention: &Intervention,
-        network_source: ScSource,
-        oracle_trial: bool,
+        source: ScSource,
         env: Environment,
     ) -> Self {
         let category = env.rotation() == Rotation::Anticlockwise;
-        match (intervention.clamp_sc, network_source) {
+        match (intervention.clamp_sc, source) {
             (Some(clamp), _) => ScRule::Held(clamp),
-            (None, _) if oracle_trial => ScRule::Held(category),
             (None, ScSource::Oracle) => ScRule::Held(category),
             (None, ScSource::OraclePhase2) => ScRule::CategoryInPhaseTwo(category),
             (None, ScSource::Network) => ScRule::Network,
@@ -223,6 +221,31 @@ pub(crate) mod tests {
         assert_ne!(
             handover[first_differs].trials[0],
             n[first_differs].trials[0]
+        );
+    }
+
+    #[test]
+    fn the_oracle_stage_can_take_the_phase_two_oracle() {
+        let mut staged = Config::default();
+        staged.controller.oracle_generations = 4;
+        staged.controller.oracle_stage_source = "oracle_phase2".to_string();
+        let mut phase_two = Config::default();
+        phase_two.controller.sc_source = "oracle_phase2".to_string();
+        let mut whole_trial = Config::default();
+        whole_trial.controller.sc_source = "oracle".to_string();
+        let population = evolved(8);
+        let evaluations = |config: &Config, generation: u64| {
+            let order = generation_order(&staged, 9, generation);
+            crate::engine::evaluate_population(config, &population, 9, generation, &order)
+        };
+        assert_eq!(evaluations(&staged, 2), evaluations(&phase_two, 2));
+        assert_ne!(evaluations(&staged, 2), evaluations(&whole_trial, 2));
+        assert_eq!(evaluations(&staged, 5), evaluations(&Config::default(), 5));
+        staged.controller.oracle_stage_source = "network".to_string();
+        let complaint = staged.validate().unwrap_err().to_string();
+        assert!(
+            complaint.contains("controller.oracle_stage_source"),
+            "{complaint}"
         );
     }
 
