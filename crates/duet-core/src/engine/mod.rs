@@ -365,9 +365,10 @@ impl<'s, L: Lanes> Engine<'s, L> {
             )
         });
         let mut sc = [L::every(false); 2];
-        let mut speakers = sc;
+        let (mut speakers, mut own_sc) = (sc, sc);
         for i in 0..2 {
             let (speaker, own) = self.mc.step(i, r[i][FS], r[i][SI]);
+            own_sc[i] = own;
             sc[i] = match clamp {
                 Some((on, value)) => (on & value) | (!on & own),
                 None => own,
@@ -380,8 +381,19 @@ impl<'s, L: Lanes> Engine<'s, L> {
         ];
         self.body.step(f, wheels, speakers, &mut self.streams);
         self.last = self.rules.after_step(f, &self.s.rules, &mut self.body);
-        self.scores
-            .after_cycle(&self.s.fitness, f, &self.body, &self.rules, during_two, sc);
+        let scored = if self.s.fitness.scores_network_sc {
+            own_sc
+        } else {
+            sc
+        };
+        self.scores.after_cycle(
+            &self.s.fitness,
+            f,
+            &self.body,
+            &self.rules,
+            during_two,
+            scored,
+        );
         observer.cycle(&Seen {
             readings: &r,
             wheels: &wheels,
@@ -804,6 +816,7 @@ mod tests {
             &[
                 ("controller.oracle_generations", "5"),
                 ("controller.oracle_stage_source", "\"oracle_phase2\""),
+                ("fitness.categorisation_sc", "\"network\""),
             ],
             &[("arena.side_light_y", "40.0")],
             &[("trial.after_success", "\"replace\"")],

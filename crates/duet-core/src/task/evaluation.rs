@@ -250,6 +250,45 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn c_can_score_mcs_own_sc_while_mm_acts_on_the_oracles() {
+        let population = evolved(8);
+        let run = |source: &str, scored: &str| {
+            let mut c = Config::default();
+            c.controller.sc_source = source.to_string();
+            c.fitness.categorisation_sc = scored.to_string();
+            let order = generation_order(&c, 9, 3);
+            crate::engine::evaluate_population(&c, &population, 9, 3, &order)
+        };
+        assert_eq!(run("network", "network"), run("network", "received"));
+        let (mcs, oracles) = (
+            run("oracle_phase2", "network"),
+            run("oracle_phase2", "received"),
+        );
+        let mut c_differs = false;
+        for (m, o) in mcs.iter().zip(&oracles) {
+            for (tm, to) in m.trials.iter().zip(&o.trials) {
+                // the same trial, robots and door: only c_i (and F with it) may differ
+                assert_eq!(
+                    (tm.outcome, tm.cycles, tm.score.robots.map(|r| (r.a, r.b))),
+                    (to.outcome, to.cycles, to.score.robots.map(|r| (r.a, r.b)))
+                );
+                c_differs |= tm.score.robots.map(|r| r.c) != to.score.robots.map(|r| r.c);
+            }
+        }
+        assert!(
+            c_differs,
+            "MC's own Sc is never the oracle's in these evaluations"
+        );
+        let mut bad = Config::default();
+        bad.fitness.categorisation_sc = "mine".to_string();
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("fitness.categorisation_sc"));
+    }
+
+    #[test]
     fn the_oracle_hands_over_trial_by_trial() {
         let mut c = Config::default().controller;
         assert_eq!(c.oracle_trials(0, 8), 0);

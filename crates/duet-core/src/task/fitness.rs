@@ -2,7 +2,9 @@
 //! F = w_a (a_1 + a_2) + w_b (b_1 + b_2) + w_c (c_1 + c_2), at most 3.4 with the paper's weights.
 //! a_i scores phase 1 (the zone), b_i phase 2 (through the door), c_i the categorisation Sc.
 
-use crate::config::{CategorisationSpan, Config, Phase2Shaping, TrialAndErrorCredit};
+use crate::config::{
+    CategorisationSc, CategorisationSpan, Config, Phase2Shaping, TrialAndErrorCredit,
+};
 use crate::geometry::Vec2;
 use crate::sim::{Arena, Environment, Side};
 use crate::task::trial::{Outcome, TrialState};
@@ -13,6 +15,8 @@ pub struct FitnessParams {
     pub(crate) weights: [f64; 3],
     pub(crate) shaping: Phase2Shaping,
     pub(crate) categorisation_span: CategorisationSpan,
+    /// c_i scores MC's own Sc rather than the one MM receives.
+    pub(crate) scores_network_sc: bool,
     pub(crate) trial_and_error_credit: TrialAndErrorCredit,
     pub(crate) push_along: f64,
     pub(crate) push_off: f64,
@@ -31,6 +35,9 @@ impl FitnessParams {
             shaping: Phase2Shaping::parse(&f.phase2_shaping).expect("validated config"),
             categorisation_span: CategorisationSpan::parse(&f.categorisation_span)
                 .expect("validated config"),
+            scores_network_sc: CategorisationSc::parse(&f.categorisation_sc)
+                .expect("validated config")
+                == CategorisationSc::Network,
             trial_and_error_credit: TrialAndErrorCredit::parse(&f.trial_and_error_b)
                 .expect("validated config"),
             push_along: f.push_point_along,
