@@ -205,15 +205,44 @@ impl ControllerConfig {
         (n * (handover - k)).div_ceil(handover) as usize
     }
 
-    /// Where Sc comes from in a trial of the oracle stage, and in the others.
-    pub fn sc_sources(&self) -> (ScSource, ScSource) {
+    /// Where Sc comes from in the trials of the oracle stage, and in the others.
+    pub fn sc_sources(&self) -> ScSources {
         let parse = |s: &str| ScSource::parse(s).expect("validated config");
-        (parse(&self.oracle_stage_source), parse(&self.sc_source))
+        ScSources {
+            stage: parse(&self.oracle_stage_source),
+            network: parse(&self.sc_source),
+        }
     }
 
     /// The first generation of a run with no oracle trial.
     pub fn first_generation_without_oracle(&self) -> u64 {
         u64::from(self.oracle_generations) + u64::from(self.oracle_handover)
+    }
+}
+
+/// Where Sc comes from (`ControllerConfig::sc_sources`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ScSources {
+    stage: ScSource,
+    network: ScSource,
+}
+
+impl ScSources {
+    /// The source of a trial, `oracle_trial` in the oracle stage or the handover's share.
+    pub fn of_trial(self, oracle_trial: bool) -> ScSource {
+        if oracle_trial {
+            self.stage
+        } else {
+            self.network
+        }
+    }
+}
+
+impl FitnessConfig {
+    /// Whether c_i counts MC's own Sc rather than the one MM receives.
+    pub fn scores_network_sc(&self) -> bool {
+        CategorisationSc::parse(&self.categorisation_sc).expect("validated config")
+            == CategorisationSc::Network
     }
 }
 

@@ -15,7 +15,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use crate::config::{Config, ScSource};
+use crate::config::{Config, ScSources};
 use crate::controller::{decode, Decoded, Genotype};
 use crate::cpu::VectorPath;
 use crate::lanes::{both, LaneKernel, Lanes};
@@ -54,7 +54,7 @@ struct Setup {
     dt: f64,
     max_speed: f64,
     /// Where Sc comes from in the oracle stage's trials, and in the others.
-    sources: (ScSource, ScSource),
+    sources: ScSources,
     config: crate::config::ControllerConfig,
     intervention: Intervention,
 }
@@ -364,15 +364,17 @@ impl<'s, L: Lanes> Engine<'s, L> {
                 L::from_bits(self.clamp_value) | in_two,
             )
         });
+        // what c_i counts: the Sc MM acts on, or MC's own (`fitness.categorisation_sc`)
+        let own_counts = L::every(self.s.fitness.scores_network_sc);
         let mut sc = [L::every(false); 2];
-        let (mut speakers, mut own_sc) = (sc, sc);
+        let (mut speakers, mut counted) = (sc, sc);
         for i in 0..2 {
             let (speaker, own) = self.mc.step(i, r[i][FS], r[i][SI]);
-            own_sc[i] = own;
             sc[i] = match clamp {
                 Some((on, value)) => (on & value) | (!on & own),
                 None => own,
             };
+            counted[i] = (own_counts & own) | (!own_counts & sc[i]);
             speakers[i] = speaker & !L::from_bits(self.mute[i]);
         }
         let wheels = [
@@ -381,19 +383,9 @@ impl<'s, L: Lanes> Engine<'s, L> {
         ];
         self.body.step(f, wheels, speakers, &mut self.streams);
         self.last = self.rules.after_step(f, &self.s.rules, &mut self.body);
-        let scored = if self.s.fitness.scores_network_sc {
-            own_sc
-        } else {
-            sc
-        };
-        self.scores.after_cycle(
-            &self.s.fitness,
-            f,
-            &self.body,
-            &self.rules,
-            during_two,
-            scored,
-        );
+        let (body, rules) = (&self.body, &self.rules);
+        self.scores
+            .after_cycle(&self.s.fitness, f, body, rules, during_two, counted);
         observer.cycle(&Seen {
             readings: &r,
             wheels: &wheels,
@@ -498,12 +490,7 @@ impl<'s, L: Lanes> Engine<'s, L> {
             set(&mut self.deaf[i], iv.deaf[sides[i] as usize]);
             set(&mut self.mute[i], iv.mute[sides[i] as usize]);
         }
-        let (stage, network) = self.s.sources;
-        let source = if slot.trial < slot.oracle_trials {
-            stage
-        } else {
-            network
-        };
+        let source = self.s.sources.of_trial(slot.trial < slot.oracle_trials);
         let rule = ScRule::of_trial(iv, source, env);
         let (clamped, value, in_two) = match rule {
             ScRule::Network => (false, false, false),

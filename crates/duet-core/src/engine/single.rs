@@ -300,7 +300,7 @@ pub fn evaluate_group<C: Controller>(
     order: &[Environment],
     mut trace: Option<&mut Trace>,
 ) -> Evaluation {
-    let (stage_source, network_source) = config.controller.sc_sources();
+    let sources = config.controller.sc_sources();
     // incremental evolution: the first trials of an evaluation in the oracle stage of a run
     let oracle_trials = config.controller.oracle_trials(key.generation, order.len());
     let mut trials = Vec::with_capacity(order.len());
@@ -317,11 +317,7 @@ pub fn evaluate_group<C: Controller>(
         if let Some(t) = trace.as_deref_mut() {
             t.begin_trial(single.trial_index, single.poses());
         }
-        let source = if k < oracle_trials {
-            stage_source
-        } else {
-            network_source
-        };
+        let source = sources.of_trial(k < oracle_trials);
         let rule = ScRule::of_trial(&Intervention::NONE, source, env);
         loop {
             let readings = single.sense();

@@ -2,9 +2,7 @@
 //! F = w_a (a_1 + a_2) + w_b (b_1 + b_2) + w_c (c_1 + c_2), at most 3.4 with the paper's weights.
 //! a_i scores phase 1 (the zone), b_i phase 2 (through the door), c_i the categorisation Sc.
 
-use crate::config::{
-    CategorisationSc, CategorisationSpan, Config, Phase2Shaping, TrialAndErrorCredit,
-};
+use crate::config::{CategorisationSpan, Config, Phase2Shaping, TrialAndErrorCredit};
 use crate::geometry::Vec2;
 use crate::sim::{Arena, Environment, Side};
 use crate::task::trial::{Outcome, TrialState};
@@ -35,9 +33,7 @@ impl FitnessParams {
             shaping: Phase2Shaping::parse(&f.phase2_shaping).expect("validated config"),
             categorisation_span: CategorisationSpan::parse(&f.categorisation_span)
                 .expect("validated config"),
-            scores_network_sc: CategorisationSc::parse(&f.categorisation_sc)
-                .expect("validated config")
-                == CategorisationSc::Network,
+            scores_network_sc: f.scores_network_sc(),
             trial_and_error_credit: TrialAndErrorCredit::parse(&f.trial_and_error_b)
                 .expect("validated config"),
             push_along: f.push_point_along,
