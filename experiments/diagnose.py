@@ -10,6 +10,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py runs/oracle-phase2 --two-way-search 150   (needs pycma: pip install cma)
     python experiments/diagnose.py runs/lights-inside-incremental --with-oracle 999 1500 2000 --runs 0 1
     python experiments/diagnose.py data/replication/lights-inside-sc-unbroken/champions --with-oracle best
+    python experiments/diagnose.py runs/handover-phase2-fs-speaker-16 --with-oracle 999 2999 4799 --oracle oracle_phase2
     python experiments/diagnose.py runs/lights-inside-handover --own-voice-mc 1700 --runs 0 1
     python experiments/diagnose.py runs/lights-inside-handover --mc-reach 1700 --runs 0 1
     python experiments/diagnose.py runs/lights-inside-handover --mc-features 1700 --runs 0 1
@@ -53,6 +54,8 @@ parser.add_argument("--sc-timing", action="store_true",
 parser.add_argument("--with-oracle", nargs="+", metavar="GENERATION",
                     help="Instead: each run's best of these generations (or 'best', its champion), success with its "
                          "own Sc and with the oracle's.")
+parser.add_argument("--oracle", choices=["oracle", "oracle_phase2"], default="oracle",
+                    help="With --with-oracle: the whole-trial oracle or the phase-2 one.")
 parser.add_argument("--own-voice-mc", metavar="GENERATION",
                     help="Instead: each run's best of GENERATION (or 'best') with its own MC and with the hand-built "
                          "MC of diagnosis.OWN_VOICE_MC: success per environment and F under each reading of c_i.")
@@ -218,16 +221,18 @@ if args.with_oracle:
     from acoustic_duet.diagnosis import with_and_without_oracle
 
     print_header("run", "condition", "generation", "F", "own Sc: E10 / E01 / E00 / E11 %",
-                 "oracle's Sc: E10 / E01 / E00 / E11 %")
+                 "own Sc right in phase 2 %", f"{args.oracle}'s Sc: E10 / E01 / E00 / E11 %")
     with ad.RunStore.open(args.store) as store:
         infos = [i for i in store.runs() if not args.runs or i.run in args.runs]
     for info in infos:
-        t = with_and_without_oracle(args.store, info.run, [None if g == "best" else int(g) for g in args.with_oracle])
+        t = with_and_without_oracle(args.store, info.run, [None if g == "best" else int(g) for g in args.with_oracle],
+                                    oracle=args.oracle)
         for _, row in t.iterrows():
             own = percentages(row[f"own {e}"] for e in ad.ENVIRONMENTS)
+            right = percentages(row[f"own Sc {e}"] for e in ad.ENVIRONMENTS)
             given = percentages(row[f"oracle {e}"] for e in ad.ENVIRONMENTS)
-            print(f"| {info.run} | {info.condition} | {row['generation']:.0f} | {row['F']:.3f} | {own} | {given} |",
-                  flush=True)
+            print(f"| {info.run} | {info.condition} | {row['generation']:.0f} | {row['F']:.3f} | {own} | {right} "
+                  f"| {given} |", flush=True)
     raise SystemExit
 
 if args.mean_f:

@@ -152,6 +152,14 @@ def test_with_and_without_oracle_tells_a_constant_sc_from_a_missing_push():
     assert row["generation"] == generation and row["F"] > 2
     assert row["own E00"] > 90 and row["own E11"] > 90 and row["oracle E00"] < 10
     assert row["own E10"] < 5 and row["oracle E10"] < 5
+    # it holds Sc = 1: right through E10 and E01, never in E00 and E11
+    assert row["own Sc E10"] > 95 and row["own Sc E00"] < 5
+    # g4 of the same study opens the door anticlockwise more often when the oracle's Sc = 1
+    # reaches it in phase 1 too (whole trial) than from phase 2 on; its own columns do not move
+    whole, later = (with_and_without_oracle(store, 3, [None], repetitions=1, oracle=o).iloc[0]
+                    for o in ("oracle", "oracle_phase2"))
+    own = [c for c in whole.index if c.startswith("own")]
+    assert (whole[own] == later[own]).all() and whole["oracle E10"] > later["oracle E10"] + 10
 
 
 def test_mc_reach_keeps_mm_and_replaces_mc():

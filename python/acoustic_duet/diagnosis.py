@@ -310,12 +310,15 @@ def zone_door_twins(config: Any = None) -> float:
     return worst
 
 
-def with_and_without_oracle(directory: Any, run: int, generations, repetitions: int = 2, seed: int = 1):
+def with_and_without_oracle(directory: Any, run: int, generations, repetitions: int = 2, seed: int = 1,
+                             oracle: str = "oracle"):
     """What MM can do and what MC lets it do, along a run: for each generation's best genotype,
     its stored fitness and its success per environment in a post-evaluation (24 orders x
-    ``repetitions``) with Sc from its own MC and with Sc from the oracle (a generation of None:
-    the run's champion). Where the oracle's column opens both rotations and the own only one,
-    MC is what fails; where the oracle's opens one, MM has lost the other push."""
+    ``repetitions``) with Sc from its own MC and with Sc from the oracle (``oracle`` or
+    ``oracle_phase2``; a generation of None: the run's champion), and how often its own Sc is
+    right in phase 2 (``own Sc E..``, the two robots' mean). Where the oracle's column opens
+    both rotations and the own only one, MC is what fails; where the oracle's opens one, MM has
+    lost the other push."""
     import pandas as pd
 
     from .post import post_evaluate, summarise
@@ -324,13 +327,16 @@ def with_and_without_oracle(directory: Any, run: int, generations, repetitions: 
     rows = []
     with RunStore.open(directory) as store:
         config = store.run(run).config
-        oracle = config.with_updates({"controller": {"sc_source": "oracle"}})
+        given = config.with_updates({"controller": {"sc_source": oracle}})
         for generation in generations:
             g, _, fitness, genes = store.best_genotype(run, generation)
             row: dict[str, Any] = {"generation": g, "F": fitness}
-            for source, c in (("own", config), ("oracle", oracle)):
-                success = summarise(post_evaluate(genes, c, seed=seed, repetitions=repetitions))["success %"]
-                row.update({f"{source} {env}": float(success[env]) for env in ENVIRONMENTS})
+            for source, c in (("own", config), ("oracle", given)):
+                table = summarise(post_evaluate(genes, c, seed=seed, repetitions=repetitions))
+                row.update({f"{source} {env}": float(table.loc[env, "success %"]) for env in ENVIRONMENTS})
+                if source == "own":
+                    right = (table["Sc correct lower %"] + table["Sc correct upper %"]) / 2
+                    row.update({f"own Sc {env}": float(right[env]) for env in ENVIRONMENTS})
             rows.append(row)
     return pd.DataFrame(rows)
 
