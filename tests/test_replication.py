@@ -96,7 +96,11 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "lights-inside-fs-speaker-16-rounds" / "champions", 10),
                             (DATA / "lights-inside-fs-speaker-16-rounds" / "champions-reevaluated", 10),
                             (DATA / "lights-inside-fs-speaker-16-mutation" / "champions", 10),
-                            (DATA / "lights-inside-fs-speaker-16-mutation" / "champions-reevaluated", 10)):
+                            (DATA / "lights-inside-fs-speaker-16-mutation" / "champions-reevaluated", 10),
+                            (DATA / "handover-phase2-fs-speaker-16" / "champions", 10),
+                            (DATA / "handover-phase2-fs-speaker-16" / "champions-reevaluated", 10),
+                            (DATA / "handover-scored-fs-speaker-16" / "champions", 10),
+                            (DATA / "handover-scored-fs-speaker-16" / "champions-reevaluated", 10)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
