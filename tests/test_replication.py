@@ -100,7 +100,9 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "handover-phase2-fs-speaker-16" / "champions", 10),
                             (DATA / "handover-phase2-fs-speaker-16" / "champions-reevaluated", 10),
                             (DATA / "handover-scored-fs-speaker-16" / "champions", 10),
-                            (DATA / "handover-scored-fs-speaker-16" / "champions-reevaluated", 10)):
+                            (DATA / "handover-scored-fs-speaker-16" / "champions-reevaluated", 10),
+                            (DATA / "handover-scored-unbroken-fs-speaker-16" / "champions", 10),
+                            (DATA / "handover-scored-unbroken-fs-speaker-16" / "champions-reevaluated", 10)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
@@ -111,7 +113,8 @@ def test_every_champion_verifies_to_the_bit(duet):
     ("lights-inside-fs-speaker-16-press-credit", 10), ("lights-inside-fs-speaker-16-partner-voice", 10),
     ("lights-inside-fs-speaker-16-plain-roulette", 10), ("lights-inside-fs-speaker-16-two-way-runs", 2),
     ("lights-inside-fs-speaker-16-rounds", 10), ("lights-inside-fs-speaker-16-mutation", 10),
-    ("handover-phase2-fs-speaker-16", 10), ("handover-scored-fs-speaker-16", 10)])
+    ("handover-phase2-fs-speaker-16", 10), ("handover-scored-fs-speaker-16", 10),
+    ("handover-scored-unbroken-fs-speaker-16", 10)])
 def test_the_reevaluated_champions_are_the_generations_their_table_chose(study, runs):
     shipped = DATA / study
     candidates = pd.read_csv(shipped / "candidates.csv")
