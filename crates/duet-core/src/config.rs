@@ -257,7 +257,7 @@ config_section! {
         categorisation_span: String = "to_cycle_900".to_string(), "", "chosen",
             "Cycles c_i is a fraction of: to_cycle_900 (t_c to cycle 900; after a success the rest count as right, after a crash or trial-and-error as wrong), to_trial_end (only the phase-2 cycles the trial lasted), or unbroken (as to_cycle_900, counting only the cycles before Sc was first wrong) (docs/model.md).";
         categorisation_sc: String = "received".to_string(), "", "chosen",
-            "Whose Sc c_i scores: received (the Sc MM acts on, an oracle's where one gives it) or network (MC's own neuron 6 in every trial, so that under an oracle, or in the oracle stage of incremental evolution, c_i still pays MC for categorising while MM acts on the oracle's Sc); the evolved network's, a hand-written controller reports one Sc (docs/model.md).";
+            "Whose Sc c_i scores: received (the Sc MM acts on, an oracle's where one gives it) or network (MC's own neuron 6 in every trial, so that under an oracle, or in the oracle stage of incremental evolution, c_i still pays MC for categorising while MM acts on the oracle's Sc). A hand-written controller has one Sc, counted either way (docs/model.md).";
         trial_and_error_b: String = "zero".to_string(), "", "chosen",
             "Phase-2 score b_i of a trial that ended in trial-and-error: zero (forfeited, as after a crash) or earned (the partial credit earned until then is kept, so the penalty is the rest of the trial lost) (docs/model.md).";
         push_point_along: f64 = 12.0, "cm", "chosen", "push_point shaping: distance of the push point from the pivot along the closed bar.";
