@@ -123,3 +123,20 @@ def test_the_whole_run_pool_screens_every_generation_and_keeps_the_papers_champi
     with RunStore.open(evolved) as store:
         with pytest.raises(ad.StoreError, match="pool 'all'"):
             reevaluate_leaders(store, 0, pool="all")
+
+
+def test_kept_oracle_trials_count_in_a_runs_generations_but_not_in_the_reevaluation(duet, tmp_path):
+    from acoustic_duet.bench import bench_population
+
+    out = tmp_path / "kept"
+    duet("evolve", "--generations", 4, "--seed", 5, "--out", out, *TINY, "--set", "controller.oracle_kept=2", check=True)
+    duet("verify", out, check=True)  # the generations were scored with their kept oracle trials
+    with RunStore.open(out) as store:
+        config, seed = store.run(0).config, store.run(0).seed
+    plain = config.with_updates({"controller": {"oracle_kept": 0}})
+    genes = bench_population()[:8]
+    def fitness(c, generation):
+        return ad.evaluate(genes, c, seed, generation).fitness.tolist()
+    assert fitness(config, 2) != fitness(plain, 2)
+    for generation in (FIRST_REEVALUATION_GENERATION, FIRST_REEVALUATION_GENERATION + 5):
+        assert fitness(config, generation) == fitness(plain, generation)

@@ -348,7 +348,7 @@ MC_GENES = slice(18, 67)
 def without_oracle_stage(config: Any = None) -> Config:
     """``config`` with no incremental-evolution stage, so that evaluations keyed by small
     generation numbers are the task itself."""
-    return Config.coerce(config).with_updates({"controller": {"oracle_generations": 0, "oracle_handover": 0}})
+    return Config.coerce(config).with_updates({"controller": {"oracle_generations": 0, "oracle_handover": 0, "oracle_kept": 0}})
 
 
 def mc_reach(genotype: Any, config: Any = None, samples: int = 1000, mode: str = "random",

@@ -10,7 +10,7 @@ from .figures import RunRef, fitness_curves, intervention_bars, protocol_traces,
 from .post import is_successful, summarise
 from .protocol import protocol_measures
 from .simulation import ENVIRONMENTS
-from .store import RunStore, first_generation_without_oracle
+from .store import RunStore, first_champion_generation
 
 
 def run_refs(directories: list[str]) -> list[RunRef]:
@@ -59,11 +59,11 @@ def _protocol_ref(refs: list[RunRef], summaries: dict, run: Optional[int] = None
 
 
 def _oracle_until(refs: list[RunRef]) -> int:
-    """The last generation, over the runs, with an oracle trial, plus one (0: none had any)."""
+    """The end of the runs' oracle stages and handovers, the latest over the runs (0: none had any)."""
     until = 0
     for ref in refs:
         with RunStore.open(ref.directory) as store:
-            until = max(until, first_generation_without_oracle(store.run(ref.run).config))
+            until = max(until, first_champion_generation(store.run(ref.run).config))
     return until
 
 
@@ -164,7 +164,7 @@ def make_report(directories: list[str], out: str | Path, seed: int = 0, with_mea
         h = histories[ref.label]
         with RunStore.open(ref.directory) as store:
             info = store.run(ref.run)
-        judged = h[h.generation >= first_generation_without_oracle(info.config)]  # the champion's generations
+        judged = h[h.generation >= first_champion_generation(info.config)]  # the champion's generations
         best = judged.loc[judged.best.idxmax()] if len(judged) else None
         md.append(f"| {ref.label} | {info.seed} | {len(h)}/{info.generations} | "
                   f"{best.best:.3f} | {int(best.generation)} | {info.status} |" if best is not None else

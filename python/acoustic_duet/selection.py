@@ -14,11 +14,13 @@ from typing import Any
 import numpy as np
 
 from .evaluation import evaluate
-from .store import RunStore, StoreError, first_generation_without_oracle
+from .store import RunStore, StoreError, first_champion_generation
 
 # Re-evaluation r of every candidate uses the random stream keyed (run seed, FIRST + r, 0, k):
 # no run reaches generation 2**32, so evolution never drew these trials, and every candidate
-# meets the same trials (common random numbers), so equal genotypes score equally.
+# meets the same trials (common random numbers), so equal genotypes score equally. From 2**32
+# on, too, no trial takes the oracle's Sc (controller.oracle_kept), so a champion is judged
+# on the task alone.
 FIRST_REEVALUATION_GENERATION = 2**32
 # The whole-run pool's screening of every generation's best draws from streams of its own,
 # beyond any re-evaluation's.
@@ -84,7 +86,7 @@ def _whole_run_pool(store: RunStore, info: Any, candidates: int, screening: int,
     """The paper's champion and the generations whose bests screen highest, in the order of
     their recorded fitness (highest first, earliest among equals)."""
     paper = store.leading_generations(info.run, 1)[0]
-    first = first_generation_without_oracle(info.config)
+    first = first_champion_generation(info.config)
     bests = [b for b in store.generation_bests(info.run) if b[0] >= first and b[0] != paper[0]]
     if bests:
         unique, inverse = np.unique(np.stack([genes for _, _, _, genes in bests]), axis=0, return_inverse=True)

@@ -204,10 +204,11 @@ def _array(blob: bytes, shape: tuple[int, ...]) -> np.ndarray:
     return np.frombuffer(blob, dtype="<f8").reshape(shape).copy()
 
 
-def first_generation_without_oracle(config: Config) -> int:
-    """The first generation of a run evolved incrementally in which no trial takes the oracle's
-    Sc (0 for a run that never did); the core's rule, so stored configs take its defaults."""
-    return _core.first_generation_without_oracle(config.to_json())
+def first_champion_generation(config: Config) -> int:
+    """The first generation of a run that can give its champion: the first after the oracle's
+    stage and handover (0 for a run with neither); the core's rule, so stored configs take its
+    defaults."""
+    return _core.first_champion_generation(config.to_json())
 
 
 @dataclass(frozen=True)
@@ -459,7 +460,7 @@ class RunStore:
         after its oracle stage."""
         if ties not in CHAMPION_TIES:
             raise StoreError(f"ties {ties!r}: expected one of {', '.join(CHAMPION_TIES)}")
-        first = first_generation_without_oracle(self.run(run).config)
+        first = first_champion_generation(self.run(run).config)
         rows = self._db.execute(
             "SELECT generation, best_index, best, best_genotype FROM generations WHERE run = ? AND generation >= ?"
             f" ORDER BY best DESC, generation {CHAMPION_TIES[ties]} LIMIT ?", (run, first, count)).fetchall()

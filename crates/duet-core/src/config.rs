@@ -177,19 +177,25 @@ config_section! {
         sc_source: String = "network".to_string(), "", "chosen",
             "Where MM's Sc comes from: network (MC's neuron 6, the paper) or oracle (the right category of the trial's environment at every cycle, 1 in E10/E01 and 0 in E00/E11; MC still runs and drives the speaker), to study MM's part of the task alone; or oracle_phase2 (Sc = 0 through phase 1 and the right category from the first cycle of phase 2).";
         oracle_generations: u32 = 0, "generations", "chosen",
-            "Incremental evolution: for the first N generations of a run MM's Sc comes from the oracle (the right category through the whole trial), then from sc_source, after oracle_handover; the run's champion is chosen among the generations with no oracle trial. 0 (the paper): never.";
+            "Incremental evolution: for the first N generations of a run MM's Sc comes from the oracle (the right category through the whole trial), then from sc_source, after oracle_handover; the run's champion is chosen among the generations after the stage and the handover. 0 (the paper): never.";
         oracle_handover: u32 = 0, "generations", "chosen",
             "After the oracle_generations, the oracle hands over to sc_source over this many generations: the first ceil(n (1 - k / oracle_handover)) of an evaluation's n trials still take the oracle's Sc in the k-th of them. 0: at once.";
+        oracle_kept: u32 = 0, "trials", "chosen",
+            "After the handover, the first N trials of every evaluation of a run's generations still take the oracle's Sc (oracle_stage_source) to the run's end, so that some trials always ask MM for both pushes; evaluations apart from a run's generations (re-evaluation, screening, post-evaluation) take none, and the champion is judged there. 0: none.";
         oracle_stage_source: String = "oracle".to_string(), "", "chosen",
-            "The oracle of the oracle_generations and of the handover's oracle trials: oracle (the right category through the whole trial) or oracle_phase2 (Sc = 0 through phase 1, the category from the first cycle of phase 2; the oracle the MM-only screens evolved their two-way MMs under).";
+            "The oracle of the oracle_generations and of the handover's and the kept (oracle_kept) oracle trials: oracle (the right category through the whole trial) or oracle_phase2 (Sc = 0 through phase 1, the category from the first cycle of phase 2; the oracle the MM-only screens evolved their two-way MMs under).";
     }
 }
 
 impl ControllerConfig {
     /// How many of the first trials of an evaluation in `generation` of a run take the
-    /// oracle's Sc (`oracle_generations`, `oracle_handover`); post-evaluations, keyed apart
-    /// from any generation of a run, take none.
+    /// oracle's Sc (`oracle_generations`, `oracle_handover`, `oracle_kept`); evaluations keyed
+    /// apart from any generation of a run (from [`FIRST_GENERATION_APART`] on) take none.
     pub fn oracle_trials(&self, generation: u64, trials: usize) -> usize {
+        if generation >= FIRST_GENERATION_APART {
+            return 0;
+        }
+        let kept = trials.min(self.oracle_kept as usize);
         let (stage, handover) = (
             u64::from(self.oracle_generations),
             u64::from(self.oracle_handover),
@@ -199,10 +205,10 @@ impl ControllerConfig {
         }
         let k = generation - stage;
         if k >= handover {
-            return 0;
+            return kept;
         }
         let n = trials as u64;
-        (n * (handover - k)).div_ceil(handover) as usize
+        kept.max((n * (handover - k)).div_ceil(handover) as usize)
     }
 
     /// Where Sc comes from in the trials of the oracle stage, and in the others.
@@ -214,11 +220,17 @@ impl ControllerConfig {
         }
     }
 
-    /// The first generation of a run with no oracle trial.
-    pub fn first_generation_without_oracle(&self) -> u64 {
+    /// The first generation of a run that can give its champion: the first after the oracle's
+    /// stage and handover (its trials take the oracle only if `oracle_kept` > 0).
+    pub fn first_champion_generation(&self) -> u64 {
         u64::from(self.oracle_generations) + u64::from(self.oracle_handover)
     }
 }
+
+/// Stream keys from this generation number on are evaluations apart from any run's generations
+/// (a run has fewer than 2^32): re-evaluations and screenings of stored genotypes, and
+/// post-evaluations. None of them takes the oracle's Sc.
+pub const FIRST_GENERATION_APART: u64 = 1 << 32;
 
 /// Where Sc comes from (`ControllerConfig::sc_sources`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -679,13 +691,13 @@ impl Config {
             ));
         }
         if Sequences::parse(&self.evaluation.sequences)? == Sequences::PerRound
-            && self.controller.oracle_generations > 0
+            && (self.controller.oracle_generations > 0 || self.controller.oracle_kept > 0)
         {
             // the oracle's handover counts trials through one whole sequence
             return Err(Error::invalid(
                 "evaluation.sequences",
                 "\"per_round\"",
-                "one while controller.oracle_generations > 0",
+                "one while controller.oracle_generations or oracle_kept > 0",
             ));
         }
         let g = &self.ga;

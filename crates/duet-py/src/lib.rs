@@ -38,13 +38,14 @@ fn resolve_config_json(text: &str) -> PyResult<String> {
     Ok(Config::from_json(text).py()?.to_json())
 }
 
-/// The first generation of a run evolved incrementally with no oracle trial (0: none had any).
+/// The first generation of a run that can give its champion: the first after the oracle's stage
+/// and handover (0 for a run with neither).
 #[pyfunction]
-fn first_generation_without_oracle(config_json: &str) -> PyResult<u64> {
+fn first_champion_generation(config_json: &str) -> PyResult<u64> {
     Ok(Config::from_json(config_json)
         .py()?
         .controller
-        .first_generation_without_oracle())
+        .first_champion_generation())
 }
 
 /// Every configuration field: (section, name, unit, origin, doc).
@@ -163,7 +164,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(vector_path, m)?)?;
     m.add_function(wrap_pyfunction!(simd_setting_problem, m)?)?;
     m.add_function(wrap_pyfunction!(resolve_config_json, m)?)?;
-    m.add_function(wrap_pyfunction!(first_generation_without_oracle, m)?)?;
+    m.add_function(wrap_pyfunction!(first_champion_generation, m)?)?;
     m.add_function(wrap_pyfunction!(config_schema, m)?)?;
     m.add_function(wrap_pyfunction!(run_scripted, m)?)?;
     m.add_function(wrap_pyfunction!(scripted_strategies, m)?)?;

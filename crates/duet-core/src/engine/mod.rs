@@ -805,6 +805,11 @@ mod tests {
                 ("controller.oracle_stage_source", "\"oracle_phase2\""),
                 ("fitness.categorisation_sc", "\"network\""),
             ],
+            &[
+                ("controller.oracle_generations", "2"),
+                ("controller.oracle_kept", "2"),
+                ("controller.oracle_stage_source", "\"oracle_phase2\""),
+            ],
             &[("arena.side_light_y", "40.0")],
             &[("trial.after_success", "\"replace\"")],
         ];

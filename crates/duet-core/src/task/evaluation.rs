@@ -180,6 +180,7 @@ pub fn all_orders() -> Vec<[Environment; 4]> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::config::FIRST_GENERATION_APART;
     use crate::controller::Genotype;
 
     /// The first genotypes of the evolved population `duet bench` uses: they reach phase 2,
@@ -222,6 +223,34 @@ pub(crate) mod tests {
             handover[first_differs].trials[0],
             n[first_differs].trials[0]
         );
+    }
+
+    #[test]
+    fn kept_oracle_trials_are_the_handovers_and_stop_at_the_evaluations_apart() {
+        // 3 trials of 8 kept to the run's end, and a handover that gives 3 at generation 20
+        // (stage 15, handover 8: k = 5, ceil(8 * 3 / 8) = 3)
+        let mut kept = Config::default();
+        kept.controller.oracle_kept = 3;
+        let mut handed = Config::default();
+        (
+            handed.controller.oracle_generations,
+            handed.controller.oracle_handover,
+        ) = (15, 8);
+        let population = evolved(8);
+        let evaluations = |config: &Config, generation: u64| {
+            let order = generation_order(config, 9, generation);
+            crate::engine::evaluate_population(config, &population, 9, generation, &order)
+        };
+        assert_eq!(evaluations(&kept, 20), evaluations(&handed, 20));
+        assert_ne!(evaluations(&kept, 20), evaluations(&Config::default(), 20));
+        let apart = FIRST_GENERATION_APART + 1;
+        assert_eq!(
+            evaluations(&kept, apart),
+            evaluations(&Config::default(), apart)
+        );
+        kept.evaluation.sequences = "per_round".to_string();
+        let complaint = kept.validate().unwrap_err().to_string();
+        assert!(complaint.contains("evaluation.sequences"), "{complaint}");
     }
 
     #[test]
@@ -295,7 +324,29 @@ pub(crate) mod tests {
         (c.oracle_generations, c.oracle_handover) = (10, 4);
         let shares: Vec<usize> = (8..16).map(|g| c.oracle_trials(g, 8)).collect();
         assert_eq!(shares, [8, 8, 8, 6, 4, 2, 0, 0]);
-        assert_eq!(c.first_generation_without_oracle(), 14);
+        assert_eq!(c.first_champion_generation(), 14);
         assert_eq!(c.oracle_trials(POST_EVALUATION_GENERATION, 8), 0);
+        c.oracle_kept = 3;
+        let shares: Vec<usize> = (8..16).map(|g| c.oracle_trials(g, 8)).collect();
+        assert_eq!(
+            shares,
+            [8, 8, 8, 6, 4, 3, 3, 3],
+            "three trials kept to the run's end"
+        );
+        assert_eq!(c.oracle_trials(u64::from(u32::MAX), 8), 3);
+        assert_eq!(c.first_champion_generation(), 14);
+        for apart in [
+            FIRST_GENERATION_APART,
+            FIRST_GENERATION_APART + 7,
+            POST_EVALUATION_GENERATION,
+        ] {
+            assert_eq!(c.oracle_trials(apart, 8), 0, "generation {apart}");
+        }
+        c.oracle_kept = 20;
+        assert_eq!(
+            c.oracle_trials(14, 8),
+            8,
+            "never more than the evaluation's trials"
+        );
     }
 }
