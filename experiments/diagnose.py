@@ -3,6 +3,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py data/replication/champions [--children 200] [--probability 0.05]
     python experiments/diagnose.py data/replication/champions --sound-loop 3
     python experiments/diagnose.py runs/lights-inside-fs-speaker --scan-bests 20
+    python experiments/diagnose.py runs/handover-half-kept-partner-voice-fs-speaker-16 --scan-bests 25 --since 3000 --scan-seed 1 --runs 5
     python experiments/diagnose.py data/replication/champions --categorisation
     python experiments/diagnose.py runs/oracle-paper --mirror
     python experiments/diagnose.py runs/oracle-paper --sc-weights
@@ -118,6 +119,10 @@ parser.add_argument("--classes", type=int, metavar="STEP",
                     help="Class (duet screen's: T two-way, b both rotations, 1 one rotation, . none) of the best of "
                          "every STEP-th generation from STEP on (24 x 2 each), per run, and how many of each.")
 parser.add_argument("--until", type=int, default=None, metavar="GENERATION", help="With --classes: the last one.")
+parser.add_argument("--since", type=int, default=0, metavar="GENERATION",
+                    help="With --scan-bests: scan from this generation on (a group found after a handover).")
+parser.add_argument("--scan-seed", type=int, default=5, metavar="SEED",
+                    help="With --scan-bests: the post-evaluation's seed (another seed, other 24 x 1 and 24 x 10 samples).")
 parser.add_argument("--runs", type=int, nargs="*", help="Only these runs (0-based).")
 args = parser.parse_args()
 
@@ -161,7 +166,7 @@ if args.scan_bests:
     from acoustic_duet.post import post_evaluate, summarise
 
     def success(genes, config, repetitions):
-        return summarise(post_evaluate(genes, config, seed=5, repetitions=repetitions))["success %"].to_numpy()
+        return summarise(post_evaluate(genes, config, seed=args.scan_seed, repetitions=repetitions))["success %"].to_numpy()
 
     print_header("run", "scanned", "two-way at 24 x 1 (>= 50 % in all four)", "champion: generation, E10 / E01 / E00 / E11 %",
                  "best scanned (by its worst environment, then its mean): generation, F, E10 / E01 / E00 / E11 % (24 x 10)")
@@ -170,7 +175,8 @@ if args.scan_bests:
         for info in infos:
             champion_generation, _, _, champion_genes = store.best_genotype(info.run)
             scanned = []
-            for g, _, f, genes in store.generation_bests(info.run)[::args.scan_bests]:
+            bests = [b for b in store.generation_bests(info.run) if b[0] >= args.since]
+            for g, _, f, genes in bests[::args.scan_bests]:
                 rates = success(genes, info.config, 1)
                 scanned.append(((rates.min(), rates.mean()), g, f, genes))
             two_way = sum(1 for (worst, _), *_ in scanned if worst >= 50)
