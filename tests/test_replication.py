@@ -32,6 +32,9 @@ def test_a_shipped_champion_reproduces_its_documented_success_rates():
     ("lights-inside-fs-speaker-16", 6, 1740, "post_run6_g1740.csv"),
     ("lights-inside-fs-speaker-16", 6, 4799, "post_run6_g4799.csv"),
     ("lights-inside-fs-speaker-16-more", 7, 4150, "post_run7_g4150.csv"),
+    ("handover-late-partner-voice-fs-speaker-16", 5, 3400, "post_run5_g3400.csv"),
+    ("handover-kept-partner-voice-fs-speaker-16", 5, 1525, "post_run5_g1525.csv"),
+    ("handover-half-kept-partner-voice-fs-speaker-16", 5, 4600, "post_run5_g4600.csv"),
 ])
 def test_the_groups_that_succeed_everywhere_reproduce_their_documented_rates(study, run, generation, table):
     shipped = DATA / study
@@ -102,7 +105,13 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "handover-scored-fs-speaker-16" / "champions", 10),
                             (DATA / "handover-scored-fs-speaker-16" / "champions-reevaluated", 10),
                             (DATA / "handover-scored-unbroken-fs-speaker-16" / "champions", 10),
-                            (DATA / "handover-scored-unbroken-fs-speaker-16" / "champions-reevaluated", 10)):
+                            (DATA / "handover-scored-unbroken-fs-speaker-16" / "champions-reevaluated", 10),
+                            (DATA / "handover-late-partner-voice-fs-speaker-16" / "champions", 10),
+                            (DATA / "handover-late-partner-voice-fs-speaker-16" / "champions-reevaluated", 10),
+                            (DATA / "handover-kept-partner-voice-fs-speaker-16" / "champions", 10),
+                            (DATA / "handover-kept-partner-voice-fs-speaker-16" / "champions-reevaluated", 10),
+                            (DATA / "handover-half-kept-partner-voice-fs-speaker-16" / "champions", 10),
+                            (DATA / "handover-half-kept-partner-voice-fs-speaker-16" / "champions-reevaluated", 10)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
@@ -114,7 +123,8 @@ def test_every_champion_verifies_to_the_bit(duet):
     ("lights-inside-fs-speaker-16-plain-roulette", 10), ("lights-inside-fs-speaker-16-two-way-runs", 2),
     ("lights-inside-fs-speaker-16-rounds", 10), ("lights-inside-fs-speaker-16-mutation", 10),
     ("handover-phase2-fs-speaker-16", 10), ("handover-scored-fs-speaker-16", 10),
-    ("handover-scored-unbroken-fs-speaker-16", 10)])
+    ("handover-scored-unbroken-fs-speaker-16", 10), ("handover-late-partner-voice-fs-speaker-16", 10),
+    ("handover-kept-partner-voice-fs-speaker-16", 10), ("handover-half-kept-partner-voice-fs-speaker-16", 10)])
 def test_the_reevaluated_champions_are_the_generations_their_table_chose(study, runs):
     shipped = DATA / study
     candidates = pd.read_csv(shipped / "candidates.csv")
