@@ -90,10 +90,24 @@ def test_evaluate_rejects_bad_arguments():
     (["trial.dt=0"], "trial.dt"),
     (["fitness.phase2_shaping=\"wiggle\""], "fitness.phase2_shaping"),
     (["ga.population=\"many\""], "ga.population"),
+    (["fitness.categorisation_unbroken_share=1.5"], "fitness.categorisation_unbroken_share"),
 ])
 def test_impossible_ga_and_fitness_settings_name_their_field(overrides, fragment):
     with pytest.raises(ad.ConfigError, match=fragment):
         ad.Config().with_overrides(overrides)
+
+
+def test_the_unbroken_share_blends_the_two_readings_of_c_trial_by_trial():
+    from acoustic_duet.bench import bench_population
+
+    g = bench_population()[:16]
+    def components(fitness):
+        return ad.evaluate(g, ad.Config({"fitness": fitness}), seed=2, generation=7).trials[["c0", "c1"]].to_numpy()
+    span, unbroken = components({}), components({"categorisation_span": "unbroken"})
+    blended = components({"categorisation_unbroken_share": 0.25})
+    assert (span != unbroken).any(), "some Sc turned right late, or went wrong after being right"
+    assert np.allclose(blended, 0.75 * span + 0.25 * unbroken, rtol=0, atol=1e-12)
+    assert (components({"categorisation_unbroken_share": 0.0}) == span).all()
 
 
 def test_every_shaping_variant_runs():

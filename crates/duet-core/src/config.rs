@@ -268,6 +268,8 @@ config_section! {
             "Partial phase-2 credit when a robot does not reach its goal: push_point, door, goal_distance or press_credit (docs/model.md).";
         categorisation_span: String = "to_cycle_900".to_string(), "", "chosen",
             "Cycles c_i is a fraction of: to_cycle_900 (t_c to cycle 900; after a success the rest count as right, after a crash or trial-and-error as wrong), to_trial_end (only the phase-2 cycles the trial lasted), or unbroken (as to_cycle_900, counting only the cycles before Sc was first wrong) (docs/model.md).";
+        categorisation_unbroken_share: f64 = 0.0, "", "chosen",
+            "Share of c_i taken from the unbroken reading, the rest from categorisation_span's: c_i = (1 - s) c_span + s c_unbroken, so that an Sc right from the phase switch on earns more than one that turns right later, which still earns (1 - s) of its share. 0: categorisation_span alone (docs/model.md).";
         categorisation_sc: String = "received".to_string(), "", "chosen",
             "Whose Sc c_i scores: received (the Sc MM acts on, an oracle's where one gives it) or network (MC's own neuron 6 in every trial, so that under an oracle, or in the oracle stage of incremental evolution, c_i still pays MC for categorising while MM acts on the oracle's Sc). A hand-written controller has one Sc, counted either way (docs/model.md).";
         trial_and_error_b: String = "zero".to_string(), "", "chosen",
@@ -670,6 +672,7 @@ impl Config {
         Phase2Shaping::parse(&f.phase2_shaping)?;
         CategorisationSpan::parse(&f.categorisation_span)?;
         CategorisationSc::parse(&f.categorisation_sc)?;
+        fraction("fitness", "categorisation_unbroken_share", f.categorisation_unbroken_share)?;
         TrialAndErrorCredit::parse(&f.trial_and_error_b)?;
         positive("fitness", "push_point_along", f.push_point_along)?;
         positive("fitness", "push_point_off", f.push_point_off)?;

@@ -13,6 +13,7 @@ pub struct FitnessParams {
     pub(crate) weights: [f64; 3],
     pub(crate) shaping: Phase2Shaping,
     pub(crate) categorisation_span: CategorisationSpan,
+    pub(crate) unbroken_share: f64,
     /// c_i scores MC's own Sc rather than the one MM receives.
     pub(crate) scores_network_sc: bool,
     pub(crate) trial_and_error_credit: TrialAndErrorCredit,
@@ -33,6 +34,7 @@ impl FitnessParams {
             shaping: Phase2Shaping::parse(&f.phase2_shaping).expect("validated config"),
             categorisation_span: CategorisationSpan::parse(&f.categorisation_span)
                 .expect("validated config"),
+            unbroken_share: f.categorisation_unbroken_share,
             scores_network_sc: f.scores_network_sc(),
             trial_and_error_credit: TrialAndErrorCredit::parse(&f.trial_and_error_b)
                 .expect("validated config"),
@@ -134,22 +136,22 @@ impl TrialScorer {
             } else {
                 0
             };
+            // a stretch of correct Sc counts as unbroken only if it starts at t_c
+            let never_wrong = self.sc_unbroken[i] == self.phase_two_cycles;
+            let unbroken = self.sc_unbroken[i] + never_wrong as u32 * after_success;
             let (span, correct) = match self.p.categorisation_span {
                 CategorisationSpan::ToCycle900 => (to_900, self.sc_correct[i] + after_success),
                 CategorisationSpan::ToTrialEnd => {
                     (t.cycle.saturating_sub(start), self.sc_correct[i])
                 }
-                // a stretch of correct Sc counts only if it starts at t_c: a late switch earns nothing
-                CategorisationSpan::Unbroken => {
-                    let never_wrong = self.sc_unbroken[i] == self.phase_two_cycles;
-                    (
-                        to_900,
-                        self.sc_unbroken[i] + never_wrong as u32 * after_success,
-                    )
-                }
+                CategorisationSpan::Unbroken => (to_900, unbroken),
             };
             if span > 0 {
                 r.c = correct as f64 / span as f64;
+            }
+            let share = self.p.unbroken_share;
+            if share > 0.0 && to_900 > 0 {
+                r.c = (1.0 - share) * r.c + share * (unbroken as f64 / to_900 as f64);
             }
         }
         let [wa, wb, wc] = self.p.weights;
