@@ -140,3 +140,39 @@ def test_kept_oracle_trials_count_in_a_runs_generations_but_not_in_the_reevaluat
     assert fitness(config, 2) != fitness(plain, 2)
     for generation in (FIRST_REEVALUATION_GENERATION, FIRST_REEVALUATION_GENERATION + 5):
         assert fitness(config, generation) == fitness(plain, generation)
+
+
+def test_the_success_rule_keeps_at_each_stage_the_candidates_whose_worst_environment_succeeds_most(evolved):
+    from acoustic_duet.post import post_evaluate, summarise
+    from acoustic_duet.selection import FIRST_SELECTION_SEED, choose_by_success
+
+    with RunStore.open(evolved) as store:
+        result = choose_by_success(store, 0, every=3, stages=((1, 3), (2, 1)))
+        info = store.run(0)
+        genes = {int(g): store.best_genotype(0, int(g))[3] for g in result.table.generation.unique()}
+        paper = store.best_genotype(0)[0]
+    first = result.table[result.table.stage == 0]
+    assert set(first.generation) == {0, 3, 6, 9, paper}, "every third generation's best and the paper's champion"
+    assert first.kept.sum() == 3 and set(result.table[result.table.stage == 1].generation) == set(first.generation[first.kept])
+    for _, row in result.table.iterrows():  # each stage on its own seed, never the reported post-evaluation's 0
+        rates = summarise(post_evaluate(genes[int(row.generation)], info.config, seed=FIRST_SELECTION_SEED + int(row.stage),
+                                        repetitions=int(row.repetitions)))["success %"].to_numpy()
+        assert np.array_equal(rates, row[list(ad.ENVIRONMENTS)].to_numpy(dtype=float))
+    ranked = first.sort_values(["worst", "mean", "generation"], ascending=[False, False, True])
+    assert set(ranked.generation[:3]) == set(first.generation[first.kept])
+    last = result.table[result.table.stage == 1].sort_values(["worst", "mean", "generation"], ascending=[False, False, True])
+    assert result.chosen == last.generation.iloc[0] and result.paper == paper
+
+
+def test_duet_champions_by_success_copies_the_chosen_generation(duet, evolved, tmp_path):
+    out, table = tmp_path / "by-success", tmp_path / "candidates.csv"
+    proc = duet("champions", evolved, "--out", out, "--rule", "success", "--every", 4, "--export", table, check=True)
+    chosen = int(proc.stdout.split("run 0: generation ")[1].split()[0])
+    with RunStore.open(out) as store:
+        assert store.best_genotype(0)[0] == chosen
+    written = pd.read_csv(table)
+    assert set(written.stage) == {0, 1, 2} and written[(written.stage == 2) & written.kept].generation.tolist() == [chosen]
+    bad = duet("champions", evolved, "--out", tmp_path / "x", "--rule", "success", "--ties", "last")
+    assert bad.returncode != 0 and "--ties" in bad.stderr and "Traceback" not in bad.stderr
+    bad = duet("champions", evolved, "--out", tmp_path / "y", "--rule", "success", "--every", 0)
+    assert bad.returncode != 0 and "--every" in bad.stderr and "Traceback" not in bad.stderr

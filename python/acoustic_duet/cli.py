@@ -233,9 +233,12 @@ def verify(directory, threads, every) -> None:
 @click.option("--ties", type=click.Choice(["first", "last"]), default=None,
               help="Rule paper: of the generations that reach a run's highest fitness, the champion is the first "
                    "(default) or the last.")
-@click.option("--rule", type=click.Choice(["paper", "reevaluated"]), default="paper", show_default=True,
+@click.option("--rule", type=click.Choice(["paper", "reevaluated", "success"]), default="paper", show_default=True,
               help="paper: the highest fitness recorded in the run; reevaluated: of the CANDIDATES generations "
-                   "with the highest recorded fitness, the best with the highest mean over REPETITIONS fresh evaluations.")
+                   "with the highest recorded fitness, the best with the highest mean over REPETITIONS fresh evaluations; "
+                   "success: of the paper's champion and the bests of every EVERY-th generation, the one whose worst "
+                   "environment succeeds most, post-evaluated in three stages (24 x 1, the best 20 at 24 x 10, the "
+                   "best 3 at 24 x 100) on seeds 11-13, apart from the reported post-evaluation's.")
 @click.option("--candidates", default=50, show_default=True, type=click.IntRange(min=1),
               help="Rule reevaluated: how many leading generations compete.")
 @click.option("--repetitions", default=20, show_default=True, type=click.IntRange(min=1),
@@ -246,21 +249,23 @@ def verify(directory, threads, every) -> None:
                    "SCREENING fresh evaluations of every generation's best (whole-run).")
 @click.option("--screening", default=2, show_default=True, type=click.IntRange(min=1),
               help="Rule reevaluated, pool whole-run: evaluations of every generation's best.")
+@click.option("--every", default=5, show_default=True, type=click.IntRange(min=1),
+              help="Rule success: the bests of every EVERY-th generation from the run's first champion generation compete.")
 @click.option("--export", "export_path", type=click.Path(dir_okay=False),
-              help="Rule reevaluated: write every candidate's recorded and re-evaluated fitness to this CSV.")
+              help="Rules reevaluated and success: write every candidate's scores to this CSV.")
 @threads_option
-def champions(directory, out, also, ties, rule, candidates, repetitions, pool, screening, export_path,
+def champions(directory, out, also, ties, rule, candidates, repetitions, pool, screening, every, export_path,
               threads) -> None:
     """Copy each run's champion (and the keys that re-evaluate it) into a small store that
     post-evaluate, trace, replay and verify work on without the full history."""
     from .store import RunStore
 
-    if rule == "reevaluated" and ties is not None:
-        raise click.BadParameter("applies to --rule paper only; --rule reevaluated breaks ties by the earliest "
+    if rule != "paper" and ties is not None:
+        raise click.BadParameter(f"applies to --rule paper only; --rule {rule} breaks ties by the earliest "
                                  "generation", param_hint="--ties")
     if rule == "paper" and export_path is not None:
-        raise click.BadParameter("applies to --rule reevaluated only", param_hint="--export")
-    if rule == "paper" and pool != "leading":
+        raise click.BadParameter("applies to --rule reevaluated or success only", param_hint="--export")
+    if rule != "reevaluated" and pool != "leading":
         raise click.BadParameter("applies to --rule reevaluated only", param_hint="--pool")
     if export_path is not None and not os.path.isdir(os.path.dirname(os.path.abspath(export_path))):
         raise click.BadParameter(f"{export_path!r}: its folder does not exist", param_hint="--export")
@@ -275,6 +280,8 @@ def champions(directory, out, also, ties, rule, candidates, repetitions, pool, s
         if rule == "reevaluated":
             chosen, table = _reevaluated_champions(store, candidates, repetitions, threads,
                                                    pool.replace("-", "_"), screening)
+        elif rule == "success":
+            chosen, table = _champions_by_success(store, every, threads)
         copied = store.copy_champions(out, extra, ties or "first", chosen)
     if export_path is not None and table is not None:
         table.to_csv(export_path, index=False)
@@ -297,6 +304,26 @@ def _reevaluated_champions(store, candidates: int, repetitions: int, threads: in
                    f"re-evaluated {t.mean_fitness[result.chosen]:.4f}); the paper's rule keeps generation "
                    f"{result.paper} (recorded {t.evolved_fitness[result.paper]:.4f}, "
                    f"re-evaluated {t.mean_fitness[result.paper]:.4f})")
+        chosen[info.run] = result.chosen
+        tables.append(result.table)
+    return chosen, (pd.concat(tables) if tables else None)
+
+
+def _champions_by_success(store, every: int, threads: int):
+    """({run: chosen generation}, every run's table of candidates and stages)."""
+    import pandas as pd
+
+    from .selection import choose_by_success
+
+    chosen, tables = {}, []
+    for info in store.runs():
+        if not info.done:
+            continue
+        result = choose_by_success(store, info.run, every, threads=threads)
+        last = result.table[result.table.stage == result.table.stage.max()].set_index("generation")
+        click.echo(f"run {info.run}: generation {result.chosen} (worst environment {last.worst[result.chosen]:.1f} %, "
+                   f"mean {last['mean'][result.chosen]:.1f} % at the last stage); the paper's rule keeps generation "
+                   f"{result.paper}")
         chosen[info.run] = result.chosen
         tables.append(result.table)
     return chosen, (pd.concat(tables) if tables else None)

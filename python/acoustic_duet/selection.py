@@ -96,3 +96,61 @@ def _whole_run_pool(store: RunStore, info: Any, candidates: int, screening: int,
         order = sorted(range(len(bests)), key=lambda k: (-screened[k], bests[k][0]))
         bests = [bests[k] for k in order[:candidates - 1]]
     return sorted([paper, *bests], key=lambda b: (-b[2], b[0]))
+
+
+# The success rule's stages: (repetitions of the 24 orders, candidates kept). Stage s
+# post-evaluates with seed FIRST_SELECTION_SEED + s, never the seed 0 that reports a champion,
+# so the rates it is reported with are not the ones it was chosen on.
+SUCCESS_STAGES = ((1, 20), (10, 3), (100, 1))
+FIRST_SELECTION_SEED = 11
+
+
+@dataclass(frozen=True)
+class SuccessChoice:
+    """``table``: one row per candidate and stage it took part in: run, generation, stage,
+    repetitions, the success % in each environment, worst (the lowest of the four), mean, and
+    kept (True for those that went on, or for the one chosen at the last stage).
+    ``chosen``: the generation kept at the last stage; ``paper``: the paper's champion."""
+
+    run: int
+    table: Any
+    chosen: int
+    paper: int
+
+
+def choose_by_success(store: RunStore, run: int, every: int = 5, stages: tuple = SUCCESS_STAGES,
+                      threads: int = 0) -> SuccessChoice:
+    """The champion by the measure the replication reads, success in each environment of the
+    paper's post-evaluation, rather than by fitness, which barely separates a group that fails
+    2 % of its trials from one that fails 0.5 %. The candidates are the paper's champion and the
+    bests of every ``every``-th generation from the run's first champion generation on; each
+    stage post-evaluates the survivors of the last (24 orders x its repetitions) and keeps those
+    whose worst environment succeeds most (then the highest mean, then the earliest)."""
+    import pandas as pd
+
+    from .post import post_evaluate, summarise
+    from .simulation import ENVIRONMENTS
+
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise StoreError(f"every = {every!r}: expected an integer >= 1")
+    info = store.run(run)
+    paper = store.leading_generations(run, 1)[0]
+    first = first_champion_generation(info.config)
+    bests = [b for b in store.generation_bests(run) if b[0] >= first and (b[0] - first) % every == 0]
+    candidates = sorted({b[0]: b for b in (paper, *bests)}.values(), key=lambda b: b[0])
+    rows = []
+    for stage, (repetitions, kept) in enumerate(stages):
+        rates: dict[bytes, np.ndarray] = {}
+        for _, _, _, genes in candidates:
+            if genes.tobytes() not in rates:  # equal genotypes meet the same trials
+                trials = post_evaluate(genes, info.config, seed=FIRST_SELECTION_SEED + stage,
+                                       repetitions=repetitions, threads=threads)
+                rates[genes.tobytes()] = summarise(trials)["success %"].to_numpy()
+        scored = [(b, rates[b[3].tobytes()]) for b in candidates]
+        ranked = sorted(scored, key=lambda s: (-s[1].min(), -s[1].mean(), s[0][0]))
+        survivors = {b[0] for b, _ in ranked[:kept]}
+        rows += [{"run": run, "generation": b[0], "stage": stage, "repetitions": repetitions,
+                  **dict(zip(ENVIRONMENTS, r)), "worst": r.min(), "mean": r.mean(), "kept": b[0] in survivors}
+                 for b, r in scored]
+        candidates = [b for b in candidates if b[0] in survivors]
+    return SuccessChoice(run, pd.DataFrame(rows), ranked[0][0][0], paper[0])
