@@ -237,7 +237,7 @@ def verify(directory, threads, every) -> None:
               help="paper: the highest fitness recorded in the run; reevaluated: of the CANDIDATES generations "
                    "with the highest recorded fitness, the best with the highest mean over REPETITIONS fresh evaluations; "
                    "success: of the paper's champion and the bests of every EVERY-th generation, the one whose worst "
-                   "environment succeeds most, post-evaluated in three stages (24 x 1, the best 20 at 24 x 10, the "
+                   "environment succeeds most, post-evaluated in three stages (24 x 4, the best 10 at 24 x 25, the "
                    "best 3 at 24 x 100) on seeds 11-13, apart from the reported post-evaluation's.")
 @click.option("--candidates", default=50, show_default=True, type=click.IntRange(min=1),
               help="Rule reevaluated: how many leading generations compete.")

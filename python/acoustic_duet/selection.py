@@ -98,10 +98,11 @@ def _whole_run_pool(store: RunStore, info: Any, candidates: int, screening: int,
     return sorted([paper, *bests], key=lambda b: (-b[2], b[0]))
 
 
-# The success rule's stages: (repetitions of the 24 orders, candidates kept). Stage s
+# The success rule's stages: (repetitions of the 24 orders, candidates kept); the first has
+# enough trials (96 per environment) that groups failing 1 % and 2 % of them seldom tie. Stage s
 # post-evaluates with seed FIRST_SELECTION_SEED + s, never the seed 0 that reports a champion,
 # so the rates it is reported with are not the ones it was chosen on.
-SUCCESS_STAGES = ((1, 20), (10, 3), (100, 1))
+SUCCESS_STAGES = ((4, 10), (25, 3), (100, 1))
 FIRST_SELECTION_SEED = 11
 
 
