@@ -5,6 +5,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py runs/lights-inside-fs-speaker --scan-bests 20
     python experiments/diagnose.py runs/handover-half-kept-partner-voice-fs-speaker-16 --scan-bests 25 --since 3000 --scan-seed 1 --runs 5
     python experiments/diagnose.py data/replication/champions --categorisation
+    python experiments/diagnose.py data/replication/early-sc-half-kept-partner-voice-fs-speaker-16/champions --calls --runs 5
     python experiments/diagnose.py runs/oracle-paper --mirror
     python experiments/diagnose.py runs/oracle-paper --sc-weights
     python experiments/diagnose.py runs/oracle-phase2 --door-work
@@ -79,6 +80,10 @@ parser.add_argument("--f-spread", nargs="+", metavar="GENERATION",
 parser.add_argument("--sound-categorisation", action="store_true",
                     help="Instead: per champion, Sc correct in phase 2 per environment as evolved and deafened (24 x 10), "
                          "and whether the sound sets a categorisation right in all four.")
+parser.add_argument("--calls", action="store_true",
+                    help="Instead: per champion, environment and the floor colour a robot found, how often its speaker is on "
+                         "while it stands on its zone, how much of phase 1 it hears its partner, its Sc at the phase switch, "
+                         "and in how many trials that Sc is never wrong in phase 2 (24 orders x 2 traced sequences).")
 parser.add_argument("--crash-sites", action="store_true",
                     help="Instead: where each champion's crashed trials end, over 48 traced sequences.")
 parser.add_argument("--continue-from", type=int, metavar="GENERATION",
@@ -387,6 +392,40 @@ if args.sound_categorisation:
         right, by_sound = right + ok, by_sound + sound
         print(f"| {info.run} | {percentages(sc[0])} | {percentages(sc[1])} | {'yes' if ok else 'no'} | {'yes' if sound else 'no'} |", flush=True)
     print(f"\nright in all four: {right}; set by the sound: {by_sound}")
+    raise SystemExit
+
+if args.calls:
+    import itertools
+
+    import pandas as pd
+
+    from acoustic_duet.post import trace_sequence
+
+    orders = list(itertools.permutations(ad.ENVIRONMENTS))
+    for info, champ in champions():
+        rows = []
+        for k in range(48):
+            frame, _, _ = trace_sequence(champ.genotype, champ.run.config, seed=0, order=orders[k % 24], index=k)
+            for _, trial in frame.groupby("trial"):
+                env = trial.environment.iloc[0]
+                right = env in ("E10", "E01")
+                one, two = trial[trial.phase == 1], trial[trial.phase == 2]
+                for r in (0, 1):
+                    zone = one[one[f"r{r}_FS"] > 0]
+                    if zone.empty or two.empty:
+                        continue
+                    sc = two[f"r{r}_sc"].to_numpy().astype(bool)
+                    rows.append({"environment": env, "colour": "black" if zone[f"r{r}_FS"].iloc[-1] > 0.75 else "grey",
+                                 "speaker on the zone %": 100 * zone[f"r{r}_speaker"].mean(),
+                                 "hears in phase 1 %": 100 * one[f"r{r}_SI"].mean(),
+                                 "Sc = 1 at the switch %": 100 * sc[0], "Sc never wrong %": 100 * (sc == right).all(),
+                                 "robot-trials": 1})
+        table = pd.DataFrame(rows).groupby(["environment", "colour"]).agg(
+            {**{c: "mean" for c in rows[0] if c not in ("environment", "colour", "robot-trials")}, "robot-trials": "sum"})
+        print(f"\nrun {info.run} (seed {info.seed}), generation {champ.generation}:")
+        print_header("environment", "colour", *table.columns)
+        for (env, colour), row in table.iterrows():
+            print(f"| {env} | {colour} | " + " | ".join(f"{v:.0f}" for v in row) + " |")
     raise SystemExit
 
 if args.crash_sites:
