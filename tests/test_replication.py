@@ -35,6 +35,7 @@ def test_a_shipped_champion_reproduces_its_documented_success_rates():
     ("handover-late-partner-voice-fs-speaker-16", 5, 3400, "post_run5_g3400.csv"),
     ("handover-kept-partner-voice-fs-speaker-16", 5, 1525, "post_run5_g1525.csv"),
     ("handover-half-kept-partner-voice-fs-speaker-16", 5, 4600, "post_run5_g4600.csv"),
+    ("early-sc-half-kept-partner-voice-fs-speaker-16", 5, 3000, "post_run5.csv"),
 ])
 def test_the_groups_that_succeed_everywhere_reproduce_their_documented_rates(study, run, generation, table):
     shipped = DATA / study
@@ -111,7 +112,10 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "handover-kept-partner-voice-fs-speaker-16" / "champions", 10),
                             (DATA / "handover-kept-partner-voice-fs-speaker-16" / "champions-reevaluated", 10),
                             (DATA / "handover-half-kept-partner-voice-fs-speaker-16" / "champions", 10),
-                            (DATA / "handover-half-kept-partner-voice-fs-speaker-16" / "champions-reevaluated", 10)):
+                            (DATA / "handover-half-kept-partner-voice-fs-speaker-16" / "champions-reevaluated", 10),
+                            (DATA / "early-sc-half-kept-partner-voice-fs-speaker-16" / "champions", 10),
+                            (DATA / "early-sc-half-kept-partner-voice-fs-speaker-16" / "champions-reevaluated", 10),
+                            (DATA / "early-sc-half-kept-partner-voice-fs-speaker-16" / "champions-by-success", 10)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
@@ -124,7 +128,8 @@ def test_every_champion_verifies_to_the_bit(duet):
     ("lights-inside-fs-speaker-16-rounds", 10), ("lights-inside-fs-speaker-16-mutation", 10),
     ("handover-phase2-fs-speaker-16", 10), ("handover-scored-fs-speaker-16", 10),
     ("handover-scored-unbroken-fs-speaker-16", 10), ("handover-late-partner-voice-fs-speaker-16", 10),
-    ("handover-kept-partner-voice-fs-speaker-16", 10), ("handover-half-kept-partner-voice-fs-speaker-16", 10)])
+    ("handover-kept-partner-voice-fs-speaker-16", 10), ("handover-half-kept-partner-voice-fs-speaker-16", 10),
+    ("early-sc-half-kept-partner-voice-fs-speaker-16", 10)])
 def test_the_reevaluated_champions_are_the_generations_their_table_chose(study, runs):
     shipped = DATA / study
     candidates = pd.read_csv(shipped / "candidates.csv")
@@ -137,6 +142,20 @@ def test_the_reevaluated_champions_are_the_generations_their_table_chose(study, 
             assert paper.best_genotype(run)[0] == by_rule.generation
             top = candidates[candidates.run == run].mean_fitness.max()
             assert candidates[(candidates.run == run) & candidates.chosen].mean_fitness.iloc[0] == top
+
+
+@pytest.mark.parametrize("study, runs", [("early-sc-half-kept-partner-voice-fs-speaker-16", 10)])
+def test_the_champions_by_success_are_the_generations_their_table_kept_last(study, runs):
+    shipped = DATA / study
+    candidates = pd.read_csv(shipped / "candidates-by-success.csv")
+    last = candidates[candidates.stage == candidates.stage.max()]
+    assert (last.repetitions == 100).all() and set(candidates.stage) == {0, 1, 2}
+    with ad.RunStore.open(shipped / "champions-by-success") as store:
+        assert len(store.runs()) == runs
+        for run, rows in last.groupby("run"):
+            assert rows.kept.sum() == 1
+            best = rows.sort_values(["worst", "mean", "generation"], ascending=[False, False, True]).iloc[0]
+            assert rows[rows.kept].generation.iloc[0] == best.generation == store.best_genotype(run)[0]
 
 
 def test_every_screen_champion_verifies_to_the_bit(duet):
