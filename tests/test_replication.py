@@ -115,7 +115,10 @@ def test_every_champion_verifies_to_the_bit(duet):
                             (DATA / "handover-half-kept-partner-voice-fs-speaker-16" / "champions-reevaluated", 10),
                             (DATA / "early-sc-half-kept-partner-voice-fs-speaker-16" / "champions", 10),
                             (DATA / "early-sc-half-kept-partner-voice-fs-speaker-16" / "champions-reevaluated", 10),
-                            (DATA / "early-sc-half-kept-partner-voice-fs-speaker-16" / "champions-by-success", 10)):
+                            (DATA / "early-sc-half-kept-partner-voice-fs-speaker-16" / "champions-by-success", 10),
+                            (DATA / "early-sc-half-kept-partner-voice-fs-speaker-16-more" / "champions", 10),
+                            (DATA / "early-sc-half-kept-partner-voice-fs-speaker-16-more" / "champions-reevaluated", 10),
+                            (DATA / "early-sc-half-kept-partner-voice-fs-speaker-16-more" / "champions-by-success", 10)):
         proc = duet("verify", champions, check=True)
         assert proc.stdout.count("all identical to the bit") == runs, champions
 
@@ -129,7 +132,7 @@ def test_every_champion_verifies_to_the_bit(duet):
     ("handover-phase2-fs-speaker-16", 10), ("handover-scored-fs-speaker-16", 10),
     ("handover-scored-unbroken-fs-speaker-16", 10), ("handover-late-partner-voice-fs-speaker-16", 10),
     ("handover-kept-partner-voice-fs-speaker-16", 10), ("handover-half-kept-partner-voice-fs-speaker-16", 10),
-    ("early-sc-half-kept-partner-voice-fs-speaker-16", 10)])
+    ("early-sc-half-kept-partner-voice-fs-speaker-16", 10), ("early-sc-half-kept-partner-voice-fs-speaker-16-more", 10)])
 def test_the_reevaluated_champions_are_the_generations_their_table_chose(study, runs):
     shipped = DATA / study
     candidates = pd.read_csv(shipped / "candidates.csv")
@@ -144,7 +147,8 @@ def test_the_reevaluated_champions_are_the_generations_their_table_chose(study, 
             assert candidates[(candidates.run == run) & candidates.chosen].mean_fitness.iloc[0] == top
 
 
-@pytest.mark.parametrize("study, runs", [("early-sc-half-kept-partner-voice-fs-speaker-16", 10)])
+@pytest.mark.parametrize("study, runs", [("early-sc-half-kept-partner-voice-fs-speaker-16", 10),
+                                         ("early-sc-half-kept-partner-voice-fs-speaker-16-more", 10)])
 def test_the_champions_by_success_are_the_generations_their_table_kept_last(study, runs):
     shipped = DATA / study
     candidates = pd.read_csv(shipped / "candidates-by-success.csv")
