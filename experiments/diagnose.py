@@ -6,6 +6,7 @@ its fitness over fresh evaluations, and what one mutation away from it earns.
     python experiments/diagnose.py runs/handover-half-kept-partner-voice-fs-speaker-16 --scan-bests 25 --since 3000 --scan-seed 1 --runs 5
     python experiments/diagnose.py data/replication/champions --categorisation
     python experiments/diagnose.py data/replication/early-sc-half-kept-partner-voice-fs-speaker-16/champions --calls --runs 5
+    python experiments/diagnose.py data/replication/early-sc-half-kept-partner-voice-fs-speaker-16/champions-reevaluated --with-mc-of data/replication/early-sc-half-kept-partner-voice-fs-speaker-16/champions 5
     python experiments/diagnose.py runs/oracle-paper --mirror
     python experiments/diagnose.py runs/oracle-paper --sc-weights
     python experiments/diagnose.py runs/oracle-phase2 --door-work
@@ -84,6 +85,9 @@ parser.add_argument("--calls", action="store_true",
                     help="Instead: per champion, environment and the floor colour a robot found, how often its speaker is on "
                          "while it stands on its zone, how much of phase 1 it hears its partner, its Sc at the phase switch, "
                          "and in how many trials that Sc is never wrong in phase 2 (24 orders x 2 traced sequences).")
+parser.add_argument("--with-mc-of", nargs=2, metavar=("STORE", "RUN"),
+                    help="Instead: each champion with its MC's genes replaced by those of that store's run's champion, "
+                         "post-evaluated 24 x 20 beside the champion itself: is a failure MC's alone?")
 parser.add_argument("--crash-sites", action="store_true",
                     help="Instead: where each champion's crashed trials end, over 48 traced sequences.")
 parser.add_argument("--continue-from", type=int, metavar="GENERATION",
@@ -392,6 +396,21 @@ if args.sound_categorisation:
         right, by_sound = right + ok, by_sound + sound
         print(f"| {info.run} | {percentages(sc[0])} | {percentages(sc[1])} | {'yes' if ok else 'no'} | {'yes' if sound else 'no'} |", flush=True)
     print(f"\nright in all four: {right}; set by the sound: {by_sound}")
+    raise SystemExit
+
+if args.with_mc_of:
+    from acoustic_duet.diagnosis import MC_GENES
+    from acoustic_duet.post import post_evaluate, summarise
+
+    with ad.RunStore.open(args.with_mc_of[0]) as donors:
+        donor = select_genotype(donors, int(args.with_mc_of[1]), "best").genotype
+    print_header("run", "champion: E10 / E01 / E00 / E11 %", "with the donor's MC: E10 / E01 / E00 / E11 %")
+    for info, champ in champions():
+        chimera = np.array(champ.genotype, dtype=float)
+        chimera[MC_GENES] = donor[MC_GENES]
+        rates = [summarise(post_evaluate(g, info.config, seed=0, repetitions=20))["success %"].to_numpy()
+                 for g in (champ.genotype, chimera)]
+        print(f"| {info.run} | {percentages(rates[0])} | {percentages(rates[1])} |", flush=True)
     raise SystemExit
 
 if args.calls:
