@@ -290,40 +290,43 @@ def champions(directory, out, also, ties, rule, candidates, repetitions, pool, s
 
 def _reevaluated_champions(store, candidates: int, repetitions: int, threads: int, pool: str, screening: int):
     """({run: chosen generation}, every run's table of candidates)."""
-    import pandas as pd
-
     from .selection import reevaluate_leaders
 
-    chosen, tables = {}, []
-    for info in store.runs():
-        if not info.done:
-            continue
-        result = reevaluate_leaders(store, info.run, candidates, repetitions, threads, pool, screening)
+    def describe(result) -> str:
         t = result.table.set_index("generation")
-        click.echo(f"run {info.run}: generation {result.chosen} (recorded {t.evolved_fitness[result.chosen]:.4f}, "
-                   f"re-evaluated {t.mean_fitness[result.chosen]:.4f}); the paper's rule keeps generation "
-                   f"{result.paper} (recorded {t.evolved_fitness[result.paper]:.4f}, "
-                   f"re-evaluated {t.mean_fitness[result.paper]:.4f})")
-        chosen[info.run] = result.chosen
-        tables.append(result.table)
-    return chosen, (pd.concat(tables) if tables else None)
+        return (f"generation {result.chosen} (recorded {t.evolved_fitness[result.chosen]:.4f}, "
+                f"re-evaluated {t.mean_fitness[result.chosen]:.4f}); the paper's rule keeps generation "
+                f"{result.paper} (recorded {t.evolved_fitness[result.paper]:.4f}, "
+                f"re-evaluated {t.mean_fitness[result.paper]:.4f})")
+
+    return _chosen_by_rule(store, lambda run: reevaluate_leaders(store, run, candidates, repetitions, threads,
+                                                                 pool, screening), describe)
 
 
 def _champions_by_success(store, every: int, threads: int):
     """({run: chosen generation}, every run's table of candidates and stages)."""
-    import pandas as pd
-
     from .selection import choose_by_success
+
+    def describe(result) -> str:
+        last = result.table[result.table.stage == result.table.stage.max()].set_index("generation")
+        return (f"generation {result.chosen} (worst environment {last.worst[result.chosen]:.1f} %, "
+                f"mean {last['mean'][result.chosen]:.1f} % at the last stage); the paper's rule keeps generation "
+                f"{result.paper}")
+
+    return _chosen_by_rule(store, lambda run: choose_by_success(store, run, every, threads=threads), describe)
+
+
+def _chosen_by_rule(store, choose, describe):
+    """Each finished run's champion by a rule (``choose(run)`` gives a result with ``chosen`` and
+    ``table``, ``describe(result)`` its line): ({run: generation}, the runs' tables joined)."""
+    import pandas as pd
 
     chosen, tables = {}, []
     for info in store.runs():
         if not info.done:
             continue
-        result = choose_by_success(store, info.run, every, threads=threads)
-        last = result.table[result.table.stage == result.table.stage.max()].set_index("generation")
-        click.echo(f"run {info.run}: generation {result.chosen} (worst environment {last.worst[result.chosen]:.1f} %, "
-                   f"mean {last['mean'][result.chosen]:.1f} % at the last stage); the paper's rule keeps generation "
-                   f"{result.paper}")
+        result = choose(info.run)
+        click.echo(f"run {info.run}: {describe(result)}")
         chosen[info.run] = result.chosen
         tables.append(result.table)
     return chosen, (pd.concat(tables) if tables else None)
